@@ -285,6 +285,14 @@ pub enum Command {
         /// Steps per side of --vs-lammps.
         #[arg(long, default_value_t = 2000)]
         vs_lammps_steps: u64,
+        /// The Wada/Seizinger target scene: two BAM2 aggregates of 5000 monomers each, head-on
+        /// at 1 m/s, preset seizinger_silicate, dt 3e-10 s, 1 thread (--steps per round,
+        /// --rounds fresh runs; fastest and median reported).
+        #[arg(long)]
+        bam2: bool,
+        /// Monomers per aggregate of --bam2.
+        #[arg(long, default_value_t = 5000)]
+        bam2_monomers: usize,
     },
     /// Generate an aggregate of silica monomers (r = 0.6 µm) and write it to a file; reports N,
     /// the filling factor from the gyration radius and from an inner sphere, and the
@@ -898,7 +906,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             vs_lammps,
             vs_lammps_steps,
+            bam2,
+            bam2_monomers,
         } => {
+            if bam2 {
+                use crate::experiment::bench;
+                let r = bench::bam2_collision(bam2_monomers, steps, rounds.max(1))?;
+                print!("{}", bench::bam2_table(&r));
+                if let Some(f) = &json {
+                    output::write_json(f, &r)?;
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
             if vs_lammps {
                 let r = crate::experiment::bench_lammps::vs_lammps(vs_lammps_steps)?;
                 print!("{}", crate::experiment::bench_lammps::table(&r));

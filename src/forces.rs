@@ -118,6 +118,13 @@ pub enum KernelChoice {
     /// The kernel specialised to the model's non-empty slots (production).
     #[default]
     Specialized,
+    /// The specialised kernel without the energy booking: forces, torques, histories and
+    /// contact events are bit-identical to [`KernelChoice::Specialized`], but no energy channel,
+    /// stored energy or spring energy is accumulated (they stay zero), so the energy budget of
+    /// the run is not available. For runs that report no energies (benchmarks against codes
+    /// that book none). Compiled for the full Wada and LAMMPS-family slot sets and for the
+    /// normal-only kernels; other slot sets fall back to the booking kernel.
+    Unbooked,
     /// The kernel with every slot group compiled in, branching on the (empty) slots at run
     /// time: used by the benchmark to show what an empty slot would cost.
     Generic,
@@ -362,8 +369,21 @@ fn run_serial<const DAMP: bool, T: Tangential>(
     sink.flush();
 }
 
-/// The compiled pass `$f` for damping `$damp` (bool) and tangential kernel `$tang`.
+/// The compiled pass `$f` for damping `$damp` (bool), tangential kernel `$tang` and energy
+/// booking `$book` (bool; `false` only changes the full slot sets and the normal-only kernels).
 macro_rules! select {
+    ($f:ident, $damp:expr, $tang:expr, $book:expr) => {{
+        use TangentialKind as K;
+        match ($damp, $tang, $book) {
+            (false, K::None, false) => $f::<false, Unbooked<NoTangential>>,
+            (true, K::None, false) => $f::<true, Unbooked<NoTangential>>,
+            (false, K::Wada(3), false) => $f::<false, Unbooked<Wada<true, true, true>>>,
+            (true, K::Wada(3), false) => $f::<true, Unbooked<Wada<true, true, true>>>,
+            (false, K::Lammps(3), false) => $f::<false, Unbooked<Lammps<true, true, true>>>,
+            (true, K::Lammps(3), false) => $f::<true, Unbooked<Lammps<true, true, true>>>,
+            (damp, tang, _) => select!($f, damp, tang),
+        }
+    }};
     ($f:ident, $damp:expr, $tang:expr) => {{
         use TangentialKind as K;
         match ($damp, $tang) {
@@ -546,6 +566,7 @@ pub fn evaluate(
     // tangential slot is compiled out of the per-contact path.
     let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
     let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
+    let book = kernel != KernelChoice::Unbooked;
     // the compiled kernels index their history arrays unchecked
     let hist_ok = match tang {
         TangentialKind::Wada(n) => full(hl[0]) && full(hl[1]) && (n < 3 || full(hl[2])),
@@ -566,14 +587,14 @@ pub fn evaluate(
     if parallel {
         let out = Raw::new(&mut buffers.outputs);
         let run: fn(&Views<'_>, Raw<PairForce>, usize, &mut StepTotals) =
-            select!(run_chunk, damp, tang);
+            select!(run_chunk, damp, tang, book);
         buffers
             .chunk_totals
             .par_iter_mut()
             .enumerate()
             .for_each(|(c, tot)| run(&views, out, c, tot));
     } else {
-        let run: SerialFn = select!(run_serial, damp, tang);
+        let run: SerialFn = select!(run_serial, damp, tang, book);
         run(&views, &mut buffers.chunk_totals, force, torque);
     }
     let mut totals = StepTotals::empty();
@@ -667,7 +688,7 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
     let d = d2.sqrt();
     let overlap = rsum - d;
     if *active && kernel::breaks(model, p, overlap) {
-        break_contact(v, k, p, overlap, tot);
+        break_contact(v, k, p, overlap, T::BOOK, tot);
         return;
     }
     let n = dvec * (1.0 / d);
@@ -685,13 +706,13 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
     if !*active {
         *active = true;
         tot.made += 1;
-        if v.book_events {
+        if T::BOOK && v.book_events {
             tot.hysteresis -= nr.potential;
         }
         if T::ANY {
             init_history(v, i, j, n, &mut v.history(k));
         }
-    } else if kernel::normal_dissipates(model) {
+    } else if T::BOOK && kernel::normal_dissipates(model) {
         tot.hysteresis += nr.dissipated;
     }
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
@@ -699,13 +720,17 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
         let compression_rate = -rel_velocity.dot(&n);
         let coefficient = model.damping.coefficient(nr.contact_radius);
         let force = coefficient * compression_rate;
-        tot.damping += force * compression_rate * v.dt;
+        if T::BOOK {
+            tot.damping += force * compression_rate * v.dt;
+        }
         (coefficient, force)
     } else {
         (0.0, 0.0)
     };
     let normal_total = nr.elastic_force + damping_force;
-    tot.stored_normal += nr.potential;
+    if T::BOOK {
+        tot.stored_normal += nr.potential;
+    }
     // (plain comparisons: one instruction each; NaN never replaces the running maximum, as
     // with f64::max)
     if -normal_total > tot.max_tension {
@@ -755,13 +780,15 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
             dt: if v.book_events { v.dt } else { 0.0 },
         };
         T::evaluate(v, k, p, &kin, &mut forces, &mut energy);
-        *v.spring.at(k) = energy.stored;
-        tot.stored_springs += energy.stored;
-        tot.sliding += energy.sliding;
-        tot.rolling += energy.rolling;
-        tot.twisting += energy.twisting;
-        tot.stiffness_change += energy.stiffness_change;
-        tot.cap += energy.cap;
+        if T::BOOK {
+            *v.spring.at(k) = energy.stored;
+            tot.stored_springs += energy.stored;
+            tot.sliding += energy.sliding;
+            tot.rolling += energy.rolling;
+            tot.twisting += energy.twisting;
+            tot.stiffness_change += energy.stiffness_change;
+            tot.cap += energy.cap;
+        }
         sink.emit(k, i, j, forces.force_i, forces.torque_i, forces.torque_j);
     } else if T::ANY {
         // the run-time-branching kernel without tangential slots: zero torques, as before
@@ -786,6 +813,8 @@ trait Tangential {
     const PLANNED: bool;
     /// Wada pointers are always used.
     const POINTERS: bool;
+    /// The energy channels are booked (false: [`KernelChoice::Unbooked`]).
+    const BOOK: bool = true;
     /// Some slot is enabled in this run.
     fn enabled(plan: &TangentialPlan) -> bool;
     /// The tangential slots of live pair k: adds forces/torques, fills `energy`.
@@ -820,6 +849,31 @@ impl Tangential for NoTangential {
         _: &mut ContactForces,
         _: &mut ContactEnergy,
     ) {
+    }
+}
+
+/// Kernel `T` without the energy booking.
+struct Unbooked<T>(std::marker::PhantomData<T>);
+
+impl<T: Tangential> Tangential for Unbooked<T> {
+    const ANY: bool = T::ANY;
+    const PLANNED: bool = T::PLANNED;
+    const POINTERS: bool = T::POINTERS;
+    const BOOK: bool = false;
+    #[inline(always)]
+    fn enabled(plan: &TangentialPlan) -> bool {
+        T::enabled(plan)
+    }
+    #[inline(always)]
+    unsafe fn evaluate(
+        v: &Views<'_>,
+        k: usize,
+        p: &PairParams,
+        kin: &ContactKinematics,
+        forces: &mut ContactForces,
+        energy: &mut ContactEnergy,
+    ) {
+        T::evaluate(v, k, p, kin, forces, energy)
     }
 }
 
@@ -975,14 +1029,17 @@ unsafe fn break_contact(
     k: usize,
     p: &PairParams,
     overlap: f64,
+    book: bool,
     tot: &mut StepTotals,
 ) {
     let hist = v.history(k);
     let spring = v.spring.at(k);
     *v.active.at(k) = false;
     tot.broken += 1;
-    tot.hysteresis +=
-        kernel::normal_energy_at_break(v.model, p, overlap, hist.normal.as_deref()) + *spring;
+    if book {
+        tot.hysteresis +=
+            kernel::normal_energy_at_break(v.model, p, overlap, hist.normal.as_deref()) + *spring;
+    }
     *spring = 0.0;
     *v.solver.at(k) = [0.0; 2];
     reset(hist);

@@ -477,3 +477,149 @@ pub fn scaling_table(rows: &[ScalingRow]) -> String {
                 on two free cores the speed-up is about 2 / CPU (2/1); B/monomer = all heap bytes / monomers)\n");
     s
 }
+
+/// Result of the BAM2 collision benchmark (issue 6's Wada/Seizinger target scene).
+#[derive(Debug, Clone, Serialize)]
+pub struct Bam2Bench {
+    /// Monomers in the two aggregates together.
+    pub monomers: usize,
+    /// Steps per round.
+    pub steps: u64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Relative impact speed (m/s).
+    pub velocity: f64,
+    /// Live contacts at the start and at the end of a round.
+    pub contacts_start: u32,
+    pub contacts_end: u32,
+    /// Fastest and median round, 1 thread (monomer-steps/s).
+    pub monomer_steps_per_s: f64,
+    pub monomer_steps_per_s_median: f64,
+    /// The same without the energy booking (`KernelChoice::Unbooked`, same trajectory).
+    pub monomer_steps_per_s_unbooked: f64,
+    pub monomer_steps_per_s_unbooked_median: f64,
+    /// Fastest round per contact-step, with the mean live contact count (ns).
+    pub ns_per_contact_step: f64,
+    /// Wall time of every round (s).
+    pub round_seconds: Vec<f64>,
+    /// Neighbour-list builds per round.
+    pub neighbor_builds: u64,
+}
+
+/// Two BAM2 aggregates of `monomers_each` silica monomers (seeds 1 and 2) meeting head-on at
+/// 1 m/s with the `seizinger_silicate` preset (Wada sliding/rolling/twisting, viscoelastic
+/// damping), dt = 3e-10 s, 1 thread: `rounds` fresh runs of `steps` steps from first touch (the
+/// fastest and the median are reported). 2000 steps cover 0.6 µm of approach, the early
+/// compression of the contact zone.
+pub fn bam2_collision(monomers_each: usize, steps: u64, rounds: usize) -> Result<Bam2Bench> {
+    use crate::aggregate::{self, Geometry, Kind, Size, Spec};
+    use crate::experiment::aggregate_collision::{self, AggregateCollision};
+    let preset = crate::preset::seizinger_silicate();
+    let material = preset.material;
+    let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {
+        let x = aggregate::generate(&Spec {
+            kind: Kind::Bam2,
+            size: Size::Monomers(monomers_each),
+            seed,
+            geometry: Geometry::equilibrium(&material),
+        })?
+        .positions;
+        Ok(x)
+    };
+    let (dt, velocity) = (3e-10, 1.0);
+    let collision = AggregateCollision {
+        material,
+        model: preset.model(),
+        projectile: gen(1)?,
+        target: gen(2)?,
+        orientation_projectile: UnitQuaternion::identity(),
+        orientation_target: UnitQuaternion::identity(),
+        velocity,
+        impact_parameter: 0.0,
+        dt,
+        // the closest monomers touch within the first step
+        gap: 1e-10,
+        time_cap: 0.0,
+        hold_steps: 0,
+        settle_time: 0.0,
+        thresholds: Default::default(),
+        record_every: 0,
+        parallel: false,
+        dump: None,
+    };
+    let mut round_seconds = vec![];
+    let mut unbooked_seconds = vec![];
+    let (mut contacts_start, mut contacts_end, mut monomers, mut builds) = (0, 0, 0, 0);
+    let mut contact_steps = 0.0;
+    // rounds alternate the booking and the unbooked kernel
+    for round in 0..2 * rounds.max(1) {
+        let mut sim = Simulation::new(
+            aggregate_collision::build(&collision)?,
+            RunOptions {
+                dt,
+                skin: None,
+                parallel: false,
+            },
+        )?;
+        let unbooked = round % 2 == 1;
+        if unbooked {
+            sim.kernel = KernelChoice::Unbooked;
+        }
+        monomers = sim.system.particles.len();
+        contacts_start = sim.last.active;
+        let builds0 = sim.neighbors.builds;
+        let mut live = 0u64;
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            sim.step()?;
+            live += sim.last.active as u64;
+        }
+        let t = t0.elapsed().as_secs_f64();
+        if unbooked {
+            unbooked_seconds.push(t);
+            continue;
+        }
+        round_seconds.push(t);
+        contacts_end = sim.last.active;
+        builds = sim.neighbors.builds - builds0;
+        contact_steps = live as f64;
+    }
+    let mut sorted = round_seconds.clone();
+    sorted.sort_by(f64::total_cmp);
+    let mut unbooked = unbooked_seconds;
+    unbooked.sort_by(f64::total_cmp);
+    let rate = |t: f64| monomers as f64 * steps as f64 / t;
+    Ok(Bam2Bench {
+        monomers,
+        steps,
+        dt,
+        velocity,
+        contacts_start,
+        contacts_end,
+        monomer_steps_per_s: rate(sorted[0]),
+        monomer_steps_per_s_median: rate(sorted[sorted.len() / 2]),
+        monomer_steps_per_s_unbooked: rate(unbooked[0]),
+        monomer_steps_per_s_unbooked_median: rate(unbooked[unbooked.len() / 2]),
+        ns_per_contact_step: sorted[0] * 1e9 / contact_steps.max(1.0),
+        round_seconds,
+        neighbor_builds: builds,
+    })
+}
+
+/// Text report of the BAM2 benchmark.
+pub fn bam2_table(r: &Bam2Bench) -> String {
+    format!(
+        "scene: two BAM2 aggregates, {} monomers, head-on at {} m/s, seizinger_silicate (Wada), dt {:.0e} s, {} steps per round, 1 thread\n\
+         {:<34} {:>8} -> {}\n{:<34} {:>14.4e} monomer-steps/s (median {:.4e}, {} rounds)\n\
+         {:<34} {:>14.4e} monomer-steps/s (median {:.4e})\n\
+         {:<34} {:>14.2}\n{:<34} {:>14}\n",
+        r.monomers, r.velocity, r.dt, r.steps,
+        "live contacts (start -> end)", r.contacts_start, r.contacts_end,
+        "dustmd, 1 thread (fastest round)", r.monomer_steps_per_s, r.monomer_steps_per_s_median,
+        r.round_seconds.len(),
+        "  without energy booking", r.monomer_steps_per_s_unbooked,
+        r.monomer_steps_per_s_unbooked_median,
+        "ns per contact-step", r.ns_per_contact_step,
+        "neighbour builds per round", r.neighbor_builds,
+    )
+}

@@ -8,6 +8,7 @@
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::error::{Error, Result};
+use crate::forces::KernelChoice;
 use crate::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
 use crate::harness::run::RunOptions as CodeRunOptions;
 use crate::scene::{Body, RunSpec, Scene, Stop, TimeStep};
@@ -29,6 +30,11 @@ pub struct VsLammps {
     pub lammps_serial: f64,
     /// dustmd 1 thread / lmp serial.
     pub ratio_vs_lammps: f64,
+    /// dustmd, 1 thread, without the energy booking (`KernelChoice::Unbooked`: the same
+    /// trajectory; LAMMPS books no energy channels either) (monomer-steps/s).
+    pub dustmd_1_thread_unbooked: f64,
+    /// The unbooked rate / lmp serial.
+    pub ratio_unbooked_vs_lammps: f64,
     /// dustmd, 2 threads (monomer-steps/s).
     pub dustmd_2_threads: f64,
     /// Two independent 1-thread dustmd runs at once, summed (the machine's ceiling).
@@ -94,6 +100,15 @@ pub fn scene(steps: u64) -> Result<Scene> {
 }
 
 fn engine_rate(sc: &Scene, steps: u64, parallel: bool) -> Result<(f64, u32, usize)> {
+    engine_rate_with(sc, steps, parallel, KernelChoice::Specialized)
+}
+
+fn engine_rate_with(
+    sc: &Scene,
+    steps: u64,
+    parallel: bool,
+    kernel: KernelChoice,
+) -> Result<(f64, u32, usize)> {
     let mut sim = Simulation::new(
         sc.build_system(),
         RunOptions {
@@ -102,6 +117,7 @@ fn engine_rate(sc: &Scene, steps: u64, parallel: bool) -> Result<(f64, u32, usiz
             parallel,
         },
     )?;
+    sim.kernel = kernel;
     let t0 = Instant::now();
     for _ in 0..steps {
         sim.step()?;
@@ -149,6 +165,7 @@ pub fn vs_lammps(steps: u64) -> Result<VsLammps> {
         )
     })?;
     let (one, contacts, n) = engine_rate(&sc, steps, false)?;
+    let (unbooked, _, _) = engine_rate_with(&sc, steps, false, KernelChoice::Unbooked)?;
     let lammps = n as f64 * steps as f64 / lt;
     // the machine's ceiling: two independent single-thread runs at the same time
     let (r1, r2) = std::thread::scope(|s| {
@@ -172,6 +189,8 @@ pub fn vs_lammps(steps: u64) -> Result<VsLammps> {
         dustmd_1_thread: one,
         lammps_serial: lammps,
         ratio_vs_lammps: one / lammps,
+        dustmd_1_thread_unbooked: unbooked,
+        ratio_unbooked_vs_lammps: unbooked / lammps,
         dustmd_2_threads: two,
         ceiling_two_runs: ceiling,
         fraction_of_ceiling: two / ceiling,
@@ -184,11 +203,14 @@ pub fn table(r: &VsLammps) -> String {
     format!(
         "scene: two hcp lattice aggregates, {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s  ({})\n{:<34} {:>14.2}\n\
+         {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.2}\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.3}\n",
         r.monomers, r.contacts, r.dt, r.steps,
         "dustmd, 1 thread", r.dustmd_1_thread,
         "lmp, serial (Loop time)", r.lammps_serial, r.lammps_version,
         "ratio dustmd / lmp", r.ratio_vs_lammps,
+        "dustmd, 1 thread, no energy booking", r.dustmd_1_thread_unbooked,
+        "ratio (no energy booking) / lmp", r.ratio_unbooked_vs_lammps,
         "dustmd, 2 threads", r.dustmd_2_threads,
         "ceiling: two 1-thread runs at once", r.ceiling_two_runs,
         "2 threads / ceiling", r.fraction_of_ceiling,

@@ -1,0 +1,106 @@
+//! The kernel without energy booking (`KernelChoice::Unbooked`) moves the particles exactly as
+//! the booking kernel: the same bits for positions, velocities, spins, orientations and contact
+//! events, for the full Wada and the full LAMMPS-family models on a stirred ball with
+//! readjustments, caps, breaks and new contacts; and it books nothing.
+
+use dustmd::experiment::bench::{effect_configs, elastic_ball};
+use dustmd::forces::KernelChoice;
+use dustmd::simulation::{RunOptions, Simulation};
+use nalgebra::Vector3;
+
+fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
+    let (_, model) = effect_configs()[config];
+    let mut sys = elastic_ball(&model, 6e-6);
+    let mut s: u64 = 7;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let p = &mut sys.particles;
+    for k in 0..p.len() {
+        let x = p.position[k];
+        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
+        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
+    }
+    let mut sim = Simulation::new(
+        sys,
+        RunOptions {
+            dt: 5e-11,
+            skin: Some(2e-9),
+            parallel: false,
+        },
+    )
+    .unwrap();
+    sim.kernel = kernel;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
+fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
+    v.iter()
+        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+        .collect()
+}
+
+fn check(config: usize) {
+    let name = effect_configs()[config].0;
+    let a = run(config, KernelChoice::Specialized, 400);
+    let b = run(config, KernelChoice::Unbooked, 400);
+    let d = a.dissipated;
+    eprintln!(
+        "{name}: {} monomers, made {}, broken {}; booked: sliding {:.3e}, rolling {:.3e}, twisting {:.3e} J",
+        a.system.particles.len(),
+        a.contacts_made,
+        a.contacts_broken,
+        d.sliding,
+        d.rolling,
+        d.twisting
+    );
+    // the run exercised the dissipative paths of every slot
+    assert!(a.contacts_made > 0 && a.contacts_broken > 0, "{name}");
+    assert!(
+        d.sliding != 0.0 && d.rolling != 0.0 && d.twisting != 0.0,
+        "{name}"
+    );
+    let (pa, pb) = (&a.system.particles, &b.system.particles);
+    assert!(
+        bits(&pa.position) == bits(&pb.position),
+        "{name}: positions"
+    );
+    assert!(
+        bits(&pa.velocity) == bits(&pb.velocity),
+        "{name}: velocities"
+    );
+    assert!(bits(&pa.omega) == bits(&pb.omega), "{name}: spins");
+    assert!(
+        pa.orientation == pb.orientation,
+        "{name}: orientations differ"
+    );
+    assert_eq!(
+        (a.contacts_made, a.contacts_broken, a.last.active),
+        (b.contacts_made, b.contacts_broken, b.last.active),
+        "{name}"
+    );
+    assert_eq!(a.last.max_tension.to_bits(), b.last.max_tension.to_bits());
+    // nothing is booked without booking
+    let e = b.dissipated;
+    let total = e.hysteresis + e.damping + e.sliding + e.rolling + e.twisting;
+    assert_eq!(total + e.stiffness_change + e.cap, 0.0, "{name}");
+    assert_eq!(b.last.stored_normal + b.last.stored_springs, 0.0, "{name}");
+}
+
+#[test]
+fn unbooked_wada_kernel_moves_the_same_bits() {
+    assert!(effect_configs()[4].0.contains("twisting (wada)"));
+    check(4);
+}
+
+#[test]
+fn unbooked_lammps_kernel_moves_the_same_bits() {
+    assert!(effect_configs()[9].0.contains("twisting (marshall)"));
+    check(9);
+}
