@@ -12,7 +12,8 @@
 //! With `DUSTMD_STIR` set the ball is stirred (shear, noise, spins) and the skin thin: contacts
 //! break and form, pointers readjust, the neighbour list is rebuilt often.
 //! With `DUSTMD_PARALLEL` set the run uses the parallel path (rayon's global pool; set
-//! `RAYON_NUM_THREADS`). With `DUSTMD_PERTURB` set, one coordinate of the initial state is moved by one ulp: the spread
+//! `RAYON_NUM_THREADS`). With `DUSTMD_UNBOOKED` set the kernel books no energy
+//! (`KernelChoice::Unbooked`). With `DUSTMD_PERTURB` set, one coordinate of the initial state is moved by one ulp: the spread
 //! of such a run is what round-off alone does to this (chaotic) many-body system.
 
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
@@ -92,6 +93,9 @@ fn main() {
         },
     )
     .expect("scene");
+    if std::env::var_os("DUSTMD_UNBOOKED").is_some() {
+        sim.kernel = dustmd::forces::KernelChoice::Unbooked;
+    }
     for _ in 0..20 {
         sim.step().expect("warm-up step");
     }

@@ -187,33 +187,53 @@ fn vector_spring(
     }
 }
 
+/// What [`previous_contact_radius`] needs of the contact kinematics (SI).
+#[derive(Clone, Copy)]
+struct PreviousStepGeometry {
+    contact_radius: f64,
+    dt: f64,
+    rel_velocity: Vector3<f64>,
+    distance: f64,
+    normal: Vector3<f64>,
+    overlap: f64,
+}
+
 /// Contact radius of the previous step (m), for the stiffness-change booking.
 ///
 /// The nve/sphere drift gives the previous separation `d n − dt w` (w = v_i − v_j), hence
 /// δ_prev. The normal laws have `Rδ = a² − (2/3)A√a` (JKR: A = a0^(3/2); Hertz: A = 0); A is
 /// taken from the current (a, δ), and the quartic in s = √a is solved by Newton from the current
 /// s (the step is tiny); near the JKR fold the exact JKR solver is used instead.
+///
+/// The kinematics are passed as values, not as `&ContactKinematics`: a reference would make the
+/// caller's kinematics escape into this (not inlined) function and be built in memory in the
+/// pair loop, rotation matrices included.
+#[inline(never)]
 fn previous_contact_radius(
     props: &PairProperties,
     pull_off_force: f64,
-    kin: &ContactKinematics,
+    geometry: PreviousStepGeometry,
 ) -> f64 {
-    let a = kin.contact_radius;
-    let dt = kin.dt;
+    let PreviousStepGeometry {
+        contact_radius: a,
+        dt,
+        rel_velocity: w,
+        distance: d,
+        normal,
+        overlap,
+    } = geometry;
     if dt == 0.0 || a <= 0.0 {
         return a;
     }
     let r = props.reduced_radius;
-    let w = kin.rel_velocity;
-    let d = kin.distance;
-    let d_prev = (d * kin.normal - dt * w).norm();
+    let d_prev = (d * normal - dt * w).norm();
     // δ − δ_prev = d_prev − d, written without cancellation
-    let d_delta = (dt * dt * w.norm_squared() - 2.0 * d * dt * w.dot(&kin.normal)) / (d_prev + d);
+    let d_delta = (dt * dt * w.norm_squared() - 2.0 * d * dt * w.dot(&normal)) / (d_prev + d);
     if d_delta == 0.0 {
         return a;
     }
     let s0 = a.sqrt();
-    let big_a = 1.5 * (a * a - r * kin.overlap) / s0;
+    let big_a = 1.5 * (a * a - r * overlap) / s0;
     let slope0 = 4.0 * s0 * s0 * s0 - 2.0 / 3.0 * big_a;
     if slope0 > s0 * s0 * s0 && slope0.is_finite() {
         // g(s0 + e) = R Δδ + e[(s + s0)(s² + s0²) − (2/3)A] = 0
@@ -233,7 +253,7 @@ fn previous_contact_radius(
         a + e * (s + s0)
     } else if pull_off_force > 0.0 {
         super::Jkr::new(props.surface_energy, r, props.effective_modulus)
-            .contact_radius(kin.overlap - d_delta)
+            .contact_radius(overlap - d_delta)
     } else {
         a
     }
@@ -297,7 +317,18 @@ pub fn evaluate(
     } else if let Some(a_prev) = kin.previous_contact_radius {
         a_prev
     } else {
-        previous_contact_radius(props, pull_off_force, kin)
+        previous_contact_radius(
+            props,
+            pull_off_force,
+            PreviousStepGeometry {
+                contact_radius: kin.contact_radius,
+                dt: kin.dt,
+                rel_velocity: kin.rel_velocity,
+                distance: kin.distance,
+                normal: kin.normal,
+                overlap: kin.overlap,
+            },
+        )
     };
 
     let omega_rel = kin.omega_i - kin.omega_j;
