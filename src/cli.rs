@@ -282,7 +282,8 @@ pub enum Command {
         /// plus dustmd on 2 threads against two independent 1-thread runs at once.
         #[arg(long)]
         vs_lammps: bool,
-        /// Steps per side of --vs-lammps.
+        /// Steps per side of --vs-lammps (its rounds: --rounds, at most 5; the fastest of each
+        /// side is kept).
         #[arg(long, default_value_t = 2000)]
         vs_lammps_steps: u64,
         /// The Wada/Seizinger target scene: two BAM2 aggregates of 5000 monomers each, head-on
@@ -919,7 +920,10 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             if vs_lammps {
-                let r = crate::experiment::bench_lammps::vs_lammps(vs_lammps_steps)?;
+                let r = crate::experiment::bench_lammps::vs_lammps(
+                    vs_lammps_steps,
+                    rounds.clamp(1, 5),
+                )?;
                 print!("{}", crate::experiment::bench_lammps::table(&r));
                 if let Some(f) = &json {
                     output::write_json(f, &r)?;

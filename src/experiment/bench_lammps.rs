@@ -28,6 +28,8 @@ pub struct VsLammps {
     pub dustmd_1_thread: f64,
     /// serial `lmp` from its "Loop time" line (monomer-steps/s).
     pub lammps_serial: f64,
+    /// Alternating rounds (the fastest of each side is kept).
+    pub rounds: usize,
     /// dustmd 1 thread / lmp serial.
     pub ratio_vs_lammps: f64,
     /// dustmd, 1 thread, without the energy booking (`KernelChoice::Unbooked`: the same
@@ -137,10 +139,11 @@ fn loop_time(log: &str) -> Option<f64> {
     })
 }
 
-/// Run the comparison with `steps` steps on each side.
-pub fn vs_lammps(steps: u64) -> Result<VsLammps> {
+/// Run the comparison with `steps` steps on each side, `rounds` times in alternation (lmp,
+/// dustmd 1 thread, unbooked, the ceiling pair, 2 threads); the fastest of each is kept, so a
+/// burst of load on the shared machine does not decide the ratio.
+pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
     let sc = scene(steps)?;
-    // LAMMPS first (it is the slow side); its loop time excludes start-up and set-up
     let mut opts = LammpsDeckOptions::named("bench");
     opts.print_every = Some(steps);
     let deck = write_lammps_deck(&sc, &opts).map_err(|e| {
@@ -150,37 +153,50 @@ pub fn vs_lammps(steps: u64) -> Result<VsLammps> {
             "a scene the LAMMPS writer accepts",
         )
     })?;
-    let (run, _) = deck.run(&CodeRunOptions::default()).map_err(|e| {
-        Error::param(
-            "vs-lammps",
-            e.to_string(),
-            "lmp installed (apt-get install lammps)",
-        )
-    })?;
-    let lt = loop_time(&run.log).ok_or_else(|| {
-        Error::param(
-            "vs-lammps",
-            "no `Loop time` line in the lmp log",
-            "a finished lmp run",
-        )
-    })?;
-    let (one, contacts, n) = engine_rate(&sc, steps, false)?;
-    let (unbooked, _, _) = engine_rate_with(&sc, steps, false, KernelChoice::Unbooked)?;
-    let lammps = n as f64 * steps as f64 / lt;
-    // the machine's ceiling: two independent single-thread runs at the same time
-    let (r1, r2) = std::thread::scope(|s| {
-        let h1 = s.spawn(|| engine_rate(&sc, steps, false));
-        let h2 = s.spawn(|| engine_rate(&sc, steps, false));
-        (h1.join(), h2.join())
-    });
-    let r1 = r1.map_err(|_| Error::param("bench", "thread panicked", ""))??;
-    let r2 = r2.map_err(|_| Error::param("bench", "thread panicked", ""))??;
-    let ceiling = r1.0 + r2.0;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
         .map_err(|e| Error::param("threads", e.to_string(), "2"))?;
-    let (two, _, _) = pool.install(|| engine_rate(&sc, steps, true))?;
+    let (mut lammps, mut one, mut unbooked, mut ceiling, mut two) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut contacts, mut n, mut version) = (0, 0, String::new());
+    for round in 0..rounds.max(1) {
+        eprintln!(
+            "round {}/{}: lmp, dustmd (1 thread, unbooked, two at once, 2 threads)",
+            round + 1,
+            rounds.max(1)
+        );
+        // its loop time excludes start-up and set-up
+        let (run, _) = deck.run(&CodeRunOptions::default()).map_err(|e| {
+            Error::param(
+                "vs-lammps",
+                e.to_string(),
+                "lmp installed (apt-get install lammps)",
+            )
+        })?;
+        let lt = loop_time(&run.log).ok_or_else(|| {
+            Error::param(
+                "vs-lammps",
+                "no `Loop time` line in the lmp log",
+                "a finished lmp run",
+            )
+        })?;
+        version = run.version.banner.clone();
+        let (r, c, m) = engine_rate(&sc, steps, false)?;
+        (one, contacts, n) = (one.max(r), c, m);
+        lammps = lammps.max(n as f64 * steps as f64 / lt);
+        unbooked = unbooked.max(engine_rate_with(&sc, steps, false, KernelChoice::Unbooked)?.0);
+        // the machine's ceiling: two independent single-thread runs at the same time
+        let (r1, r2) = std::thread::scope(|s| {
+            let h1 = s.spawn(|| engine_rate(&sc, steps, false));
+            let h2 = s.spawn(|| engine_rate(&sc, steps, false));
+            (h1.join(), h2.join())
+        });
+        let r1 = r1.map_err(|_| Error::param("bench", "thread panicked", ""))??;
+        let r2 = r2.map_err(|_| Error::param("bench", "thread panicked", ""))??;
+        ceiling = ceiling.max(r1.0 + r2.0);
+        two = two.max(pool.install(|| engine_rate(&sc, steps, true))?.0);
+    }
     Ok(VsLammps {
         monomers: n,
         contacts,
@@ -188,24 +204,25 @@ pub fn vs_lammps(steps: u64) -> Result<VsLammps> {
         dt: 5e-11,
         dustmd_1_thread: one,
         lammps_serial: lammps,
+        rounds: rounds.max(1),
         ratio_vs_lammps: one / lammps,
         dustmd_1_thread_unbooked: unbooked,
         ratio_unbooked_vs_lammps: unbooked / lammps,
         dustmd_2_threads: two,
         ceiling_two_runs: ceiling,
         fraction_of_ceiling: two / ceiling,
-        lammps_version: run.version.banner.clone(),
+        lammps_version: version,
     })
 }
 
 /// Text report.
 pub fn table(r: &VsLammps) -> String {
     format!(
-        "scene: two hcp lattice aggregates, {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side\n\
+        "scene: two hcp lattice aggregates, {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side, fastest of {} alternating rounds\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s  ({})\n{:<34} {:>14.2}\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.2}\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.3}\n",
-        r.monomers, r.contacts, r.dt, r.steps,
+        r.monomers, r.contacts, r.dt, r.steps, r.rounds,
         "dustmd, 1 thread", r.dustmd_1_thread,
         "lmp, serial (Loop time)", r.lammps_serial, r.lammps_version,
         "ratio dustmd / lmp", r.ratio_vs_lammps,
