@@ -4,7 +4,8 @@
 //!
 //! Scene: two compact hcp lattice aggregates (φ ≈ 0.59, the reference deck's 20 % removal),
 //! ~1030 silica monomers each, colliding at 0.1 m/s, JKR (detach = force) + mindlin + sds +
-//! marshall (preset `lammps_silica`), dt = 5e-11 s, skin 1e-7 m (the reference decks').
+//! marshall (preset `lammps_silica`), dt = 5e-11 s, skin 1e-7 m (the reference decks'). The deck's
+//! data file is written once; lmp reads it, and dustmd's scene takes its bodies from it.
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::error::{Error, Result};
@@ -153,6 +154,37 @@ pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
             "a scene the LAMMPS writer accepts",
         )
     })?;
+    // both codes read one data file: the deck's, written once into a directory where lmp
+    // runs, and a dustmd scene that takes its bodies from it (`lammps_data`)
+    let dir = tempfile::Builder::new()
+        .prefix("dustmd-bench-")
+        .tempdir()
+        .map_err(|e| Error::param("vs-lammps", e.to_string(), "a writable temporary directory"))?;
+    let data_path = dir.path().join(&deck.data_file);
+    crate::output::write_atomic(&data_path, deck.data.as_bytes())?;
+    let scene_path = dir.path().join("bench.toml");
+    let scene_text = format!(
+        "# dustmd side of `dustmd bench --vs-lammps`: the bodies of the lmp data file\n\
+         version = 1\npreset = \"lammps_silica\"\n\n[[bodies]]\nlammps_data = \"{}\"\n\n\
+         [run]\ndt = {:e}\nsteps = {steps}\nskin = {:e}\nenergy_every = {steps}\n",
+        deck.data_file, 5e-11, 1e-7
+    );
+    crate::output::write_atomic(&scene_path, scene_text.as_bytes())?;
+    let from_data = Scene::from_file(&scene_path)?;
+    let (a, b) = (from_data.build_system(), sc.build_system());
+    if a.particles.position != b.particles.position || a.particles.velocity != b.particles.velocity
+    {
+        return Err(Error::param(
+            "vs-lammps",
+            "the scene read back from the data file differs from the generated one (positions or velocities)",
+            "a data file that round-trips the positions",
+        ));
+    }
+    let sc = from_data;
+    let lmp_opts = CodeRunOptions {
+        dir: Some(dir.path().to_path_buf()),
+        ..CodeRunOptions::default()
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
@@ -167,7 +199,7 @@ pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
             rounds.max(1)
         );
         // its loop time excludes start-up and set-up
-        let (run, _) = deck.run(&CodeRunOptions::default()).map_err(|e| {
+        let (run, _) = deck.run(&lmp_opts).map_err(|e| {
             Error::param(
                 "vs-lammps",
                 e.to_string(),
@@ -218,7 +250,7 @@ pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
 /// Text report.
 pub fn table(r: &VsLammps) -> String {
     format!(
-        "scene: two hcp lattice aggregates, {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side, fastest of {} alternating rounds\n\
+        "scene: two hcp lattice aggregates from one LAMMPS data file (read by both codes), {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side, fastest of {} alternating rounds\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s  ({})\n{:<34} {:>14.2}\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.2}\n\
          {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.3}\n",
