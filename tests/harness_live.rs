@@ -309,3 +309,25 @@ fn snapshot_decks_run_in_their_codes() {
         assert!(obs.steps > 0);
     }
 }
+
+/// `dustmd bench --vs-lammps` end to end on a few steps: both codes run the scene from the one
+/// data file and every rate is a positive finite number (the timings themselves are the
+/// benchmark's business, not a test's).
+#[test]
+fn bench_vs_lammps_runs_both_codes_from_one_data_file() {
+    if !have(Code::Lammps) {
+        return;
+    }
+    let r = dustmd::experiment::bench_lammps::vs_lammps(20, 1).unwrap();
+    assert!(r.monomers > 2000 && r.contacts > 8000, "{r:?}");
+    for x in [
+        r.dustmd_1_thread,
+        r.lammps_serial,
+        r.dustmd_1_thread_unbooked,
+        r.dustmd_2_threads,
+        r.ceiling_two_runs,
+    ] {
+        assert!(x.is_finite() && x > 0.0, "{r:?}");
+    }
+    assert!(r.lammps_version.contains("LAMMPS"), "{r:?}");
+}
