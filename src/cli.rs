@@ -637,7 +637,14 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     dump_every.map(|n| (dump_path.as_path(), n)),
                 )
             })?;
-            output::write_csv(&out.join("energy.csv"), &res.energy)?;
+            let energy_csv = out.join("energy.csv");
+            if res.summary.energy_final.is_some() {
+                output::write_csv(&energy_csv, &res.energy)?;
+            } else if energy_csv.exists() {
+                // no budget this run: a stale energy.csv of an earlier run must not pass for it
+                std::fs::remove_file(&energy_csv)
+                    .with_context(|| format!("removing the stale {}", energy_csv.display()))?;
+            }
             output::write_json(&out.join("summary.json"), &res.summary)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&res.summary)?);
@@ -656,10 +663,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     "max tension {:.6e} N   max overlap {:.4e} m",
                     s.max_tensile_force, s.max_overlap
                 );
-                println!(
-                    "energy      drift {:.3e} E_break   fluctuation {:.3e} E_break",
-                    s.energy_drift.drift, s.energy_drift.fluctuation
-                );
+                match &s.energy_drift {
+                    Some(d) => println!(
+                        "energy      drift {:.3e} E_break   fluctuation {:.3e} E_break",
+                        d.drift, d.fluctuation
+                    ),
+                    None => println!("energy      not booked ([run] energy = false)"),
+                }
                 for (b, body) in s.bodies.iter().enumerate() {
                     let v = body.com_velocity;
                     println!(
@@ -668,9 +678,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     );
                 }
                 println!(
-                    "wrote       {}/summary.json, {}/energy.csv ({:.2} s)",
+                    "wrote       {}/summary.json{} ({:.2} s)",
                     out.display(),
-                    out.display(),
+                    if s.energy_final.is_some() {
+                        format!(", {}/energy.csv", out.display())
+                    } else {
+                        String::new()
+                    },
                     s.wall_time_s
                 );
             }

@@ -97,6 +97,10 @@ pub struct RunSpec {
     pub skin: Option<f64>,
     /// Write an energy.csv row every this many steps.
     pub energy_every: u64,
+    /// Book the energy budget (`[run] energy = true`, the default). `false`: the contact
+    /// kernel books no energy channel (same trajectory, faster: `KernelChoice::Unbooked`), and
+    /// energy.csv and the summary's energy fields are left out.
+    pub energy: bool,
 }
 
 /// A validated scene.
@@ -997,6 +1001,7 @@ fn parse_run(c: &Ctx, t: &Table, n_bodies: usize) -> Result<RunSpec> {
             "hold_steps",
             "skin",
             "energy_every",
+            "energy",
         ],
     )?;
     let auto_fraction = c.f64_in(
@@ -1113,6 +1118,17 @@ fn parse_run(c: &Ctx, t: &Table, n_bodies: usize) -> Result<RunSpec> {
             "> 0 m (must exceed the break distance)",
         )?,
         energy_every: int_opt("energy_every")?.unwrap_or(100),
+        energy: match t.get("energy") {
+            None => true,
+            Some(Value::Boolean(b)) => *b,
+            Some(v) => {
+                return Err(c.value_err(
+                    &join(p, "energy"),
+                    format!("{v} is not a boolean"),
+                    "true (book the energy budget, the default) or false (no budget, faster)",
+                ))
+            }
+        },
     })
 }
 

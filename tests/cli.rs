@@ -150,3 +150,58 @@ fn run_is_bit_identical_for_one_and_two_threads() {
     }
     assert_eq!(outs[0], outs[1]);
 }
+
+#[test]
+fn run_without_energy_budget_moves_the_same_bits_and_writes_no_energy_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/scenes/headon_force.toml"),
+    )
+    .unwrap();
+    let mut summaries = vec![];
+    for (name, extra) in [("booked", ""), ("unbooked", "energy = false\n")] {
+        let scene = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&scene, format!("{text}{extra}")).unwrap();
+        let out = dir.path().join(name);
+        // a stale energy.csv of an earlier run must not survive a run without a budget
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("energy.csv"), "stale").unwrap();
+        let v = json(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(out.join("energy.csv").exists(), extra.is_empty(), "{name}");
+        summaries.push(v);
+    }
+    let (a, b) = (&summaries[0], &summaries[1]);
+    assert!(a["energy_final"].is_object() && a["energy_drift"].is_object());
+    assert!(
+        b["energy_initial"].is_null() && b["energy_final"].is_null() && b["energy_drift"].is_null()
+    );
+    // the same trajectory: steps, stop, extremes and the bodies' final state agree exactly
+    for k in [
+        "steps",
+        "stopped_by",
+        "max_tensile_force",
+        "max_overlap",
+        "contacts_made",
+        "bodies",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+    // a non-boolean value is refused with the field and the valid values
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, format!("{text}energy = 1\n")).unwrap();
+    let o = dustmd(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("run.energy") && err.contains("true"), "{err}");
+}

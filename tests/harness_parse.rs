@@ -56,7 +56,7 @@ fn recorded_lammps_headon_agrees_with_the_engine() {
     let blocks = parse_thermo(&log, &fixture("headon_force.log.lammps")).unwrap();
     let last = blocks.last().unwrap().rows.last().unwrap();
     assert_eq!(last[0] as u64, o.steps);
-    let ke = eng.energy_final.kinetic_translation;
+    let ke = eng.energy_final.unwrap().kinetic_translation;
     assert!(
         rel(last[2], ke) <= 1e-7,
         "thermo ke {} vs engine {ke}",

@@ -33,7 +33,7 @@ fn elastic_aggregate_conserves_the_budget_over_1e5_steps() {
     );
     let res = run_scene(&common::scene(&text, "agg.toml"), false, false).unwrap();
     let s = &res.summary;
-    let d = s.energy_final.dissipated;
+    let d = s.energy_final.unwrap().dissipated;
     assert_eq!(s.contacts_broken, 0);
     assert_eq!(s.contacts_made, 0);
     assert_eq!(
@@ -41,8 +41,9 @@ fn elastic_aggregate_conserves_the_budget_over_1e5_steps() {
         (0.0, 0.0, 0.0),
         "inelastic events happened"
     );
-    let dr = drift(&res.energy, s.energy_drift.energy_scale);
-    let k0 = s.energy_initial.kinetic_translation + s.energy_initial.kinetic_rotation;
+    let dr = drift(&res.energy, s.energy_drift.unwrap().energy_scale);
+    let e0 = s.energy_initial.unwrap();
+    let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     eprintln!(
         "{} monomers, {} contacts, 1e5 steps at dt 1e-10 s: drift {:.3e} E_break, peak-to-peak {:.3e} E_break (initial K = {:.3e} E_break)",
         s.particles, s.contacts_live, dr.drift, dr.fluctuation, k0 / dr.energy_scale
@@ -81,7 +82,7 @@ fn counter_rotation_by_a_quarter_turn_dissipates_e_roll() {
         dt,
         steps,
     );
-    let e = &res.summary.energy_final;
+    let e = res.summary.energy_final.as_ref().unwrap();
     let e_roll = 6.0 * PI * PI * 0.020 * 0.3e-6 * 2e-9 * 8.0;
     let got = e.dissipated.rolling + e.stored_springs;
     eprintln!(

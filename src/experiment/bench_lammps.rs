@@ -98,6 +98,7 @@ pub fn scene(steps: u64) -> Result<Scene> {
             stop: Stop::Steps(steps),
             skin: Some(1e-7),
             energy_every: steps,
+            energy: true,
         },
     })
 }

@@ -116,9 +116,11 @@ pub struct RunSummary {
     pub time: f64,
     /// "steps", "duration", "separated" or "max_steps".
     pub stopped_by: String,
-    pub energy_initial: EnergyBudget,
-    pub energy_final: EnergyBudget,
-    pub energy_drift: DriftReport,
+    /// Energy budget at the start and the end, and its drift; None (`null`) when the scene
+    /// books no energy (`[run] energy = false`).
+    pub energy_initial: Option<EnergyBudget>,
+    pub energy_final: Option<EnergyBudget>,
+    pub energy_drift: Option<DriftReport>,
     /// Largest tensile normal force seen on any contact (N).
     pub max_tensile_force: f64,
     /// Largest overlap seen (m).
@@ -131,7 +133,7 @@ pub struct RunSummary {
     pub wall_time_s: f64,
 }
 
-/// Result of a run: summary and energy rows.
+/// Result of a run: summary and energy rows (none when the scene books no energy).
 pub struct RunResult {
     pub summary: RunSummary,
     pub energy: Vec<EnergyRow>,
@@ -160,9 +162,17 @@ pub fn run_scene_with_dump(
             parallel,
         },
     )?;
+    let book = scene.run.energy;
+    if !book {
+        // the same trajectory without the per-channel energy booking
+        sim.kernel = crate::forces::KernelChoice::Unbooked;
+    }
     let scale = energy_scale(&sim);
     let every = scene.run.energy_every.max(1);
-    let mut rows = vec![EnergyRow::new(0, 0.0, &sim.energy(), sim.last.active)];
+    let mut rows = vec![];
+    if book {
+        rows.push(EnergyRow::new(0, 0.0, &sim.energy(), sim.last.active));
+    }
     let energy_initial = sim.energy();
     let mut dump = match dump {
         Some((path, every)) if every > 0 => {
@@ -205,7 +215,7 @@ pub fn run_scene_with_dump(
                 d.frame(&sim.system.particles, sim.step, sim.time)?;
             }
         }
-        if sim.step % every == 0 || sim.step == limit {
+        if book && (sim.step % every == 0 || sim.step == limit) {
             rows.push(EnergyRow::new(
                 sim.step,
                 sim.time,
@@ -229,7 +239,7 @@ pub fn run_scene_with_dump(
                 apart_for += 1;
                 if apart_for >= hold {
                     stopped_by = "separated";
-                    if rows.last().map(|r| r.step) != Some(sim.step) {
+                    if book && rows.last().map(|r| r.step) != Some(sim.step) {
                         rows.push(EnergyRow::new(
                             sim.step,
                             sim.time,
@@ -267,9 +277,9 @@ pub fn run_scene_with_dump(
         steps: sim.step,
         time: sim.time,
         stopped_by: stopped_by.to_string(),
-        energy_initial,
-        energy_final: sim.energy(),
-        energy_drift: drift(&rows, scale),
+        energy_initial: book.then_some(energy_initial),
+        energy_final: book.then(|| sim.energy()),
+        energy_drift: book.then(|| drift(&rows, scale)),
         max_tensile_force: max_tension.max(0.0),
         max_overlap,
         contacts_live: sim.last.active,
