@@ -514,6 +514,13 @@ pub struct Bam2Bench {
 pub fn bam2_collision(monomers_each: usize, steps: u64, rounds: usize) -> Result<Bam2Bench> {
     use crate::aggregate::{self, Geometry, Kind, Size, Spec};
     use crate::experiment::aggregate_collision::{self, AggregateCollision};
+    if steps == 0 {
+        return Err(crate::error::Error::param(
+            "steps",
+            "0",
+            ">= 1 steps per round",
+        ));
+    }
     let preset = crate::preset::seizinger_silicate();
     let material = preset.material;
     let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {

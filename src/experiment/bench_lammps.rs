@@ -145,6 +145,9 @@ fn loop_time(log: &str) -> Option<f64> {
 /// dustmd 1 thread, unbooked, the ceiling pair, 2 threads); the fastest of each is kept, so a
 /// burst of load on the shared machine does not decide the ratio.
 pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
+    if steps == 0 {
+        return Err(Error::param("vs-lammps-steps", "0", ">= 1 steps per side"));
+    }
     let sc = scene(steps)?;
     let mut opts = LammpsDeckOptions::named("bench");
     opts.print_every = Some(steps);
