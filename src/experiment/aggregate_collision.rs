@@ -96,11 +96,24 @@ fn centred(xs: &[Vector3<f64>], q: &UnitQuaternion<f64>) -> Vec<Vector3<f64>> {
     xs.iter().map(|x| q.transform_vector(&(x - c))).collect()
 }
 
+/// Smallest surface gap between the monomers of `a` and those of `b` shifted by `offset` (m).
+/// Exact: pairs closer than a cell edge of 4r are found through a cell grid of the shifted `b`
+/// (O(N)); only when no pair is that close are all pairs compared (O(N²), the same minimum).
 fn min_gap(a: &[Vector3<f64>], b: &[Vector3<f64>], offset: &Vector3<f64>, r: f64) -> f64 {
+    let h = 4.0 * r;
+    let shifted: Vec<Vector3<f64>> = b.iter().map(|y| y + offset).collect();
+    let grid = crate::aggregate::grid::Grid::from_points(h, &shifted);
     let mut best = f64::INFINITY;
     for x in a {
-        for y in b {
-            best = best.min((y + offset - x).norm_squared());
+        grid.for_each_near(&grid.cell_of(x), 1, |k| {
+            best = best.min((shifted[k as usize] - x).norm_squared());
+        });
+    }
+    if best >= h * h {
+        for x in a {
+            for y in &shifted {
+                best = best.min((y - x).norm_squared());
+            }
         }
     }
     best.sqrt() - 2.0 * r
@@ -338,4 +351,43 @@ pub fn run_with_skin(
         skin: sim.neighbors.skin,
         neighbor_builds: sim.neighbors.builds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grid search gives exactly the all-pairs minimum, near (grid path) and far (fallback).
+    #[test]
+    fn min_gap_equals_the_all_pairs_minimum() {
+        let mut s: u64 = 3;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let r = 6e-7;
+        let cloud = |rnd: &mut dyn FnMut() -> f64| -> Vec<Vector3<f64>> {
+            (0..300)
+                .map(|_| Vector3::new(rnd(), rnd(), rnd()) * 2e-5)
+                .collect()
+        };
+        let (a, b) = (cloud(&mut rnd), cloud(&mut rnd));
+        for dx in [0.0, 1.5e-5, 2.05e-5, 2.3e-5, 6e-5] {
+            let offset = Vector3::new(dx, 1e-7, 0.0);
+            let mut brute = f64::INFINITY;
+            for x in &a {
+                for y in &b {
+                    brute = brute.min((y + offset - x).norm_squared());
+                }
+            }
+            let brute = brute.sqrt() - 2.0 * r;
+            assert_eq!(
+                min_gap(&a, &b, &offset, r).to_bits(),
+                brute.to_bits(),
+                "dx {dx}"
+            );
+        }
+    }
 }
