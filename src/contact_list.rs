@@ -4,6 +4,10 @@
 
 use crate::contact::{History, HistoryLayout};
 use crate::neighbor::NeighborList;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Source of [`ContactList::generation`] values (unique over the process).
+static GENERATIONS: AtomicU64 = AtomicU64::new(1);
 
 /// Heap bytes of a vector's allocation (capacity × element size).
 pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
@@ -44,8 +48,13 @@ pub struct ContactList {
     pub history: History,
     /// CSR adjacency: pairs of particle p are `adjacency[offsets[p]..offsets[p+1]]`,
     /// each `pair << 1 | side` (side 0: p is i, 1: p is j), sorted by pair index.
+    /// Filled by `adopt`; must not be edited (the force pass caches what it derives from them
+    /// under [`ContactList::generation`]).
     pub offsets: Vec<u32>,
     pub adjacency: Vec<u32>,
+    /// Changes (to a value unique over the process) whenever `adopt` installs a different pair
+    /// list; 0 for a list never adopted.
+    generation: u64,
     old: Option<Box<ContactList>>,
     /// Scratch of `adopt` (CSR fill positions), kept to avoid an allocation per rebuild.
     fill: Vec<u32>,
@@ -73,6 +82,12 @@ impl ContactList {
     /// Particle count every index of `i` and `j` is below (checked by `adopt`).
     pub fn n_particles(&self) -> usize {
         self.n_particles
+    }
+
+    /// Identifies the current pair list (and its adjacency): equal generations mean equal
+    /// pairs, also across clones.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// Number of pairs.
@@ -192,6 +207,7 @@ impl ContactList {
         }
         self.fill = fill;
         self.old = Some(old);
+        self.generation = GENERATIONS.fetch_add(1, Ordering::Relaxed);
         lost
     }
 }

@@ -4,6 +4,12 @@
 //! Pairs are processed in fixed chunks of [`CHUNK`] pairs; each chunk keeps its own partial
 //! sums, which are then added in chunk order, and each particle sums its pairs in pair order.
 //! The result is therefore bit-identical for any number of threads.
+//!
+//! The parallel path splits the chunks into one contiguous range per thread ("owner ranges").
+//! A particle whose pairs all lie in one range is accumulated directly by that thread, in pair
+//! order from zero, as on the serial path; only the particles with pairs in several ranges
+//! ("split", about one lattice layer per range boundary) take their pairs' force records and
+//! are summed afterwards, in pair order from zero as well.
 
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::wada::{self, WadaSlots};
@@ -207,8 +213,8 @@ trait Sink {
 }
 
 /// Serial path: add straight onto the particles, in pair order. Particle p receives its
-/// contributions in increasing pair index, exactly the order of the per-particle gather of the
-/// parallel path, so both give the same bits. The running sums of the current i (pairs are
+/// contributions in increasing pair index, exactly the order of the owner ranges and of the
+/// gather of split particles on the parallel path, so both give the same bits. The running sums of the current i (pairs are
 /// sorted by i, and every pair with p as j comes before the pairs with p as i) stay in
 /// registers: loading force[i] once at the start of its block and storing it at the end does
 /// the same additions as adding into memory each time.
@@ -284,34 +290,116 @@ impl Sink for Direct<'_> {
     }
 }
 
-/// Parallel path: one output per pair, gathered per particle afterwards.
+/// Shared views of the owner-range parallel path (see [`OwnerRanges`]).
 #[derive(Clone, Copy)]
-struct PerPair(Raw<PairForce>);
+struct OwnerViews<'a> {
+    force: Raw<Vector3<f64>>,
+    torque: Raw<Vector3<f64>>,
+    /// Per pair: bit 0 set when i is split, bit 1 when j is split.
+    mode: &'a [u8],
+    /// Per-pair records (written for pairs with a split endpoint only).
+    out: Raw<PairForce>,
+    totals: Raw<StepTotals>,
+    /// Chunk boundaries of the ranges (one range per thread).
+    ranges: &'a [usize],
+}
 
-impl Sink for PerPair {
+/// Owner-range parallel path: as [`Direct`] for the particles whose pairs all lie in this
+/// thread's range (no other thread touches them, and this thread adds their contributions in
+/// pair order from zero, as the serial path); a pair with a split endpoint (pairs in several
+/// ranges) also writes its record, gathered for the split particles afterwards. The register
+/// sum is only used for non-split i: a split i between two blocks of the same thread leaves
+/// the current block untouched, and every later pair has j > i, so the pending sum of the
+/// current i is never needed in memory before it is flushed.
+struct Owner<'a> {
+    force: Raw<Vector3<f64>>,
+    torque: Raw<Vector3<f64>>,
+    mode: &'a [u8],
+    out: Raw<PairForce>,
+    current: usize,
+    f: Vector3<f64>,
+    t: Vector3<f64>,
+}
+
+impl Owner<'_> {
+    /// # Safety
+    /// `i` is a non-split particle of the calling thread's range.
+    #[inline(always)]
+    unsafe fn switch_to(&mut self, i: usize) {
+        if i != self.current {
+            self.flush();
+            self.current = i;
+            self.f = *self.force.at(i);
+            self.t = *self.torque.at(i);
+        }
+    }
+
+    /// # Safety
+    /// As [`Owner::switch_to`].
+    #[inline(always)]
+    unsafe fn flush(&mut self) {
+        if self.current != usize::MAX {
+            *self.force.at(self.current) = self.f;
+            *self.torque.at(self.current) = self.t;
+        }
+    }
+}
+
+impl Sink for Owner<'_> {
     #[inline(always)]
     fn emit(
         &mut self,
         k: usize,
-        _i: usize,
-        _j: usize,
+        i: usize,
+        j: usize,
         f: Vector3<f64>,
         ti: Vector3<f64>,
         tj: Vector3<f64>,
     ) {
-        // SAFETY: pair k belongs to the chunk of the calling thread.
+        // SAFETY: pair k is in the calling thread's range; a non-split particle is touched by
+        // the thread of its range only, a split one only through the records; indices checked
+        // (see `get`)
         unsafe {
-            *self.0.at(k) = PairForce {
-                force_i: f,
-                torque_i: ti,
-                torque_j: tj,
-            };
+            let m = get(self.mode, k);
+            if m != 0 {
+                *self.out.at(k) = PairForce {
+                    force_i: f,
+                    torque_i: ti,
+                    torque_j: tj,
+                };
+            }
+            if m & 1 == 0 {
+                self.switch_to(i);
+                self.f += f;
+                self.t += ti;
+            }
+            if m & 2 == 0 {
+                *self.force.at(j) -= f;
+                *self.torque.at(j) += tj;
+            }
         }
     }
 
     #[inline(always)]
     fn emit_force(&mut self, k: usize, i: usize, j: usize, f: Vector3<f64>) {
-        self.emit(k, i, j, f, Vector3::zeros(), Vector3::zeros());
+        // SAFETY: as `emit`
+        unsafe {
+            let m = get(self.mode, k);
+            if m != 0 {
+                *self.out.at(k) = PairForce {
+                    force_i: f,
+                    torque_i: Vector3::zeros(),
+                    torque_j: Vector3::zeros(),
+                };
+            }
+            if m & 1 == 0 {
+                self.switch_to(i);
+                self.f += f;
+            }
+            if m & 2 == 0 {
+                *self.force.at(j) -= f;
+            }
+        }
     }
 }
 
@@ -332,16 +420,27 @@ fn run_pairs<const DAMP: bool, T: Tangential, S: Sink>(
     *tot = t;
 }
 
-/// Parallel path: chunk `c` into per-pair outputs.
-fn run_chunk<const DAMP: bool, T: Tangential>(
-    v: &Views<'_>,
-    out: Raw<PairForce>,
-    c: usize,
-    tot: &mut StepTotals,
-) {
-    let start = c * CHUNK;
-    let end = (start + CHUNK).min(v.n_pairs);
-    run_pairs::<DAMP, T, _>(v, start, end, tot, &mut PerPair(out));
+/// Owner-range parallel path: the chunks of range `r`, in order, on the calling thread.
+///
+/// # Safety
+/// Range `r` is run by one thread only, and the other ranges only by other calls of this
+/// function with the same views (force and torque zeroed before).
+unsafe fn run_owned<const DAMP: bool, T: Tangential>(v: &Views<'_>, o: OwnerViews<'_>, r: usize) {
+    let mut sink = Owner {
+        force: o.force,
+        torque: o.torque,
+        mode: o.mode,
+        out: o.out,
+        current: usize::MAX,
+        f: Vector3::zeros(),
+        t: Vector3::zeros(),
+    };
+    for c in o.ranges[r]..o.ranges[r + 1] {
+        let start = c * CHUNK;
+        let end = (start + CHUNK).min(v.n_pairs);
+        run_pairs::<DAMP, T, _>(v, start, end, o.totals.at(c), &mut sink);
+    }
+    sink.flush();
 }
 
 /// Serial path: every chunk in order, straight onto the particles.
@@ -390,14 +489,81 @@ macro_rules! select {
 /// The serial pass of one kernel specialisation.
 type SerialFn = fn(&Views<'_>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
+/// The partition of the pairs of the parallel path: one contiguous range of chunks per thread,
+/// and which particles have pairs in more than one range ("split"). Derived from the pair list
+/// and the thread count only, so kept until either changes.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct OwnerRanges {
+    /// (contact list generation, pairs, particles, threads) this partition was made for.
+    key: Option<(u64, usize, usize, usize)>,
+    /// Chunk boundaries: range r is chunks `ranges[r]..ranges[r + 1]`.
+    ranges: Vec<usize>,
+    /// Per particle: 1 when its pairs lie in more than one range.
+    split: Vec<u8>,
+    /// The split particles, increasing.
+    split_list: Vec<u32>,
+    /// Per pair: bit 0 set when i is split, bit 1 when j is split.
+    mode: Vec<u8>,
+}
+
+impl OwnerRanges {
+    /// Make the partition for `threads` ranges of the pairs of `contacts` (unless it exists).
+    fn prepare(&mut self, contacts: &ContactList, threads: usize) {
+        let n_pairs = contacts.len();
+        let n = contacts.n_particles();
+        let key = (contacts.generation(), n_pairs, n, threads);
+        if self.key == Some(key) {
+            return;
+        }
+        self.key = Some(key);
+        let n_chunks = n_pairs.div_ceil(CHUNK);
+        // equal numbers of chunks (of pairs, up to the last chunk) per range
+        self.ranges.clear();
+        self.ranges
+            .extend((0..=threads).map(|r| r * n_chunks / threads));
+        let ranges = &self.ranges;
+        let range_of = |k: u32| ranges.partition_point(|&c| c * CHUNK <= (k >> 1) as usize) - 1;
+        let (offsets, adjacency) = (&contacts.offsets, &contacts.adjacency);
+        self.split.clear();
+        self.split_list.clear();
+        self.split.extend((0..n).map(|p| {
+            let (a, b) = (offsets[p] as usize, offsets[p + 1] as usize);
+            // the adjacency is sorted by pair index: first and last pair suffice
+            (a < b && range_of(adjacency[a]) != range_of(adjacency[b - 1])) as u8
+        }));
+        let split = &self.split;
+        self.split_list
+            .extend((0..n as u32).filter(|&p| split[p as usize] != 0));
+        self.mode.clear();
+        self.mode.extend(
+            contacts
+                .i
+                .iter()
+                .zip(&contacts.j)
+                .map(|(&i, &j)| split[i as usize] | (split[j as usize] << 1)),
+        );
+    }
+
+    fn heap_bytes(&self) -> (usize, usize) {
+        use crate::contact_list::vec_bytes;
+        (
+            vec_bytes(&self.ranges) + vec_bytes(&self.mode),
+            vec_bytes(&self.split) + vec_bytes(&self.split_list),
+        )
+    }
+}
+
 /// Reusable buffers of the force pass.
 #[derive(Debug, Default, Clone)]
 pub struct ForceBuffers {
     chunk_totals: Vec<StepTotals>,
-    /// Per-pair outputs of the parallel path (empty until it runs).
+    /// Per-pair records of the parallel path (empty until it runs; only the pairs with a split
+    /// endpoint are written).
     pub(crate) outputs: Vec<PairForce>,
     /// Rotation matrices of the particles' orientations (Wada pointers only).
     rotation: Vec<Matrix3<f64>>,
+    /// The pair partition of the parallel path.
+    owners: OwnerRanges,
 }
 
 impl ForceBuffers {
@@ -407,14 +573,28 @@ impl ForceBuffers {
         pairs + particles
     }
 
-    /// Heap bytes held, split into per-pair (outputs, chunk totals) and per-particle (rotation
-    /// matrices) buffers.
+    /// Heap bytes held, split into per-pair (outputs, chunk totals, pair modes) and
+    /// per-particle (rotation matrices, split flags) buffers.
     pub fn heap_bytes_split(&self) -> (usize, usize) {
         use crate::contact_list::vec_bytes;
+        let (op, on) = self.owners.heap_bytes();
         (
-            vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs),
-            vec_bytes(&self.rotation),
+            vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs) + op,
+            vec_bytes(&self.rotation) + on,
         )
+    }
+
+    /// The particles the last parallel evaluation gathered from per-pair records (their pairs
+    /// span several thread ranges), increasing; empty if the parallel path never ran.
+    #[doc(hidden)]
+    pub fn split_particles(&self) -> &[u32] {
+        &self.owners.split_list
+    }
+
+    /// Number of thread ranges of the last parallel evaluation (0 if it never ran).
+    #[doc(hidden)]
+    pub fn owner_ranges(&self) -> usize {
+        self.owners.ranges.len().saturating_sub(1)
     }
 }
 
@@ -473,10 +653,19 @@ pub fn evaluate(
     );
     buffers.chunk_totals.clear();
     buffers.chunk_totals.resize(n_chunks, StepTotals::empty());
-    let parallel = threads_parallel && n_chunks >= PARALLEL_MIN_CHUNKS;
-    if parallel && buffers.outputs.len() != n_pairs {
-        buffers.outputs.clear();
-        buffers.outputs.resize(n_pairs, PairForce::default());
+    // one range of chunks per thread (a 1-thread pool runs the serial path: the same bits)
+    let threads = if threads_parallel && n_chunks >= PARALLEL_MIN_CHUNKS {
+        rayon::current_num_threads().min(n_chunks)
+    } else {
+        1
+    };
+    let parallel = threads > 1;
+    if parallel {
+        buffers.owners.prepare(contacts, threads);
+        if buffers.outputs.len() != n_pairs {
+            buffers.outputs.clear();
+            buffers.outputs.resize(n_pairs, PairForce::default());
+        }
     }
 
     // Wada pointers are rotated with the particles' rotation matrices: one quaternion → matrix
@@ -564,14 +753,25 @@ pub fn evaluate(
         "the contact list's history layout does not match the model"
     );
     if parallel {
-        let out = Raw::new(&mut buffers.outputs);
-        let run: fn(&Views<'_>, Raw<PairForce>, usize, &mut StepTotals) =
-            select!(run_chunk, damp, tang);
-        buffers
-            .chunk_totals
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, tot)| run(&views, out, c, tot));
+        // non-split particles are accumulated by the thread of their range from zero; split
+        // ones are gathered below (and overwritten)
+        force.fill(Vector3::zeros());
+        torque.fill(Vector3::zeros());
+        let owners = &buffers.owners;
+        let o = OwnerViews {
+            force: Raw::new(force),
+            torque: Raw::new(torque),
+            mode: &owners.mode,
+            out: Raw::new(&mut buffers.outputs),
+            totals: Raw::new(&mut buffers.chunk_totals),
+            ranges: &owners.ranges,
+        };
+        let run: unsafe fn(&Views<'_>, OwnerViews<'_>, usize) = select!(run_owned, damp, tang);
+        (0..threads)
+            .into_par_iter()
+            .with_max_len(1)
+            // SAFETY: each range runs once, on one thread
+            .for_each(|r| unsafe { run(&views, o, r) });
     } else {
         let run: SerialFn = select!(run_serial, damp, tang);
         run(&views, &mut buffers.chunk_totals, force, torque);
@@ -582,45 +782,31 @@ pub fn evaluate(
     }
 
     if parallel {
-        // accumulate onto particles in pair order (live pairs only, as the serial path)
+        // the split particles: their live pairs in pair order from zero, as the serial path
         let offsets = &contacts.offsets;
         let adjacency = &contacts.adjacency;
         let active = &contacts.active;
         let outputs = &buffers.outputs;
-        let gather = |(p, (f, t)): (usize, (&mut Vector3<f64>, &mut Vector3<f64>))| {
+        for &p in &buffers.owners.split_list {
+            let p = p as usize;
             let mut fs = Vector3::zeros();
             let mut ts = Vector3::zeros();
-            if p + 1 < offsets.len() {
-                for &e in &adjacency[offsets[p] as usize..offsets[p + 1] as usize] {
-                    let k = (e >> 1) as usize;
-                    if !active[k] {
-                        continue;
-                    }
-                    let o = &outputs[k];
-                    if e & 1 == 0 {
-                        fs += o.force_i;
-                        ts += o.torque_i;
-                    } else {
-                        fs -= o.force_i;
-                        ts += o.torque_j;
-                    }
+            for &e in &adjacency[offsets[p] as usize..offsets[p + 1] as usize] {
+                let k = (e >> 1) as usize;
+                if !active[k] {
+                    continue;
+                }
+                let o = &outputs[k];
+                if e & 1 == 0 {
+                    fs += o.force_i;
+                    ts += o.torque_i;
+                } else {
+                    fs -= o.force_i;
+                    ts += o.torque_j;
                 }
             }
-            *f = fs;
-            *t = ts;
-        };
-        if force.len() > 4 * CHUNK {
-            force
-                .par_iter_mut()
-                .zip(torque.par_iter_mut())
-                .enumerate()
-                .for_each(gather);
-        } else {
-            force
-                .iter_mut()
-                .zip(torque.iter_mut())
-                .enumerate()
-                .for_each(gather);
+            force[p] = fs;
+            torque[p] = ts;
         }
     }
     if totals.max_tension == f64::NEG_INFINITY {
@@ -1029,5 +1215,54 @@ fn init_history(v: &Views<'_>, i: usize, j: usize, n: Vector3<f64>, hist: &mut H
     }
     if let Some(v) = hist.rolling.as_deref_mut() {
         *v = Vector3::zeros();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::HistoryLayout;
+    use crate::neighbor::NeighborList;
+
+    /// A contact list of the given pairs over `n` particles.
+    fn list(n: usize, pairs: &[(u32, u32)]) -> ContactList {
+        let mut nl = NeighborList::default();
+        nl.i = pairs.iter().map(|p| p.0).collect();
+        nl.j = pairs.iter().map(|p| p.1).collect();
+        let mut c = ContactList::new(HistoryLayout::default());
+        c.adopt(&nl, n);
+        c
+    }
+
+    #[test]
+    fn owner_ranges_split_the_particles_spanning_a_boundary() {
+        // a chain 0-1-2-…: pair k = (k, k+1); 4 chunks, 2 ranges of 2 chunks (pairs 0..512,
+        // 512..): only particle 512 (pairs 511 and 512) has pairs in both
+        let n = 4 * CHUNK;
+        let pairs: Vec<(u32, u32)> = (0..n as u32 - 1).map(|k| (k, k + 1)).collect();
+        let c = list(n, &pairs);
+        let mut o = OwnerRanges::default();
+        o.prepare(&c, 2);
+        assert_eq!(o.ranges, [0, 2, 4]);
+        assert_eq!(o.split_list, [2 * CHUNK as u32]);
+        assert_eq!(o.mode[2 * CHUNK - 1], 2); // (511, 512): j split
+        assert_eq!(o.mode[2 * CHUNK], 1); // (512, 513): i split
+        assert_eq!(o.mode.iter().filter(|&&m| m != 0).count(), 2);
+        // 3 ranges of 4 chunks: [0, 1), [1, 2), [2, 4)
+        o.prepare(&c, 3);
+        assert_eq!(o.ranges, [0, 1, 2, 4]);
+        assert_eq!(o.split_list, [CHUNK as u32, 2 * CHUNK as u32]);
+        // the same key: kept; a new pair list: recomputed
+        let key = o.key;
+        o.prepare(&c, 3);
+        assert_eq!(o.key, key);
+        // (0, last) as pair 1 (the list stays sorted): the last particle now has pairs in
+        // both ranges, and the boundary moves down by one particle
+        let mut pairs2 = pairs.clone();
+        pairs2.insert(1, (0, n as u32 - 1));
+        let c2 = list(n, &pairs2);
+        assert_ne!(c2.generation(), c.generation());
+        o.prepare(&c2, 2);
+        assert_eq!(o.split_list, [2 * CHUNK as u32 - 1, n as u32 - 1]);
     }
 }

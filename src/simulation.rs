@@ -309,6 +309,12 @@ impl Simulation {
         self.buffers.heap_bytes_split()
     }
 
+    /// The force pass buffers (tests inspect the parallel path's pair partition).
+    #[doc(hidden)]
+    pub fn force_buffers(&self) -> &ForceBuffers {
+        &self.buffers
+    }
+
     /// Pull-off force of the first pair type (N), for reporting.
     pub fn reference_pull_off_force(&self) -> f64 {
         kernel::lammps_pull_off_force(&self.system.model, &self.system.pair_params[0])

@@ -1,12 +1,13 @@
-//! Results are bit-identical for 1 and 2 threads: the same simulation (full Wada model with
-//! damping, a few thousand monomers, large enough for every parallel loop to split) stepped with
-//! `parallel = true` in a 1-thread and a 2-thread rayon pool.
+//! Results are bit-identical for any thread count and for the serial path: the same simulation
+//! (full Wada model with damping, a few thousand monomers, large enough for every parallel loop
+//! to split) stepped with `parallel = true` in 1-, 2-, 3- and 4-thread rayon pools and with
+//! `parallel = false`.
 
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 use dustmd::simulation::{RunOptions, Simulation};
 use nalgebra::Vector3;
 
-fn setup() -> Simulation {
+fn setup(parallel: bool) -> Simulation {
     let (name, model) = effect_configs()[4];
     assert!(name.contains("twisting (wada)"));
     let mut sys = elastic_ball(&model, 1.1e-5);
@@ -31,18 +32,22 @@ fn setup() -> Simulation {
             dt: 5e-11,
             // a thin skin, so that the run rebuilds its neighbour list several times
             skin: Some(2e-9),
-            parallel: true,
+            parallel,
         },
     )
     .unwrap()
 }
 
 fn run(threads: usize, steps: usize) -> Simulation {
+    run_with(threads, steps, true)
+}
+
+fn run_with(threads: usize, steps: usize, parallel: bool) -> Simulation {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let mut sim = setup();
+    let mut sim = setup(parallel);
     pool.install(|| {
         for _ in 0..steps {
             sim.step().unwrap();
@@ -85,15 +90,43 @@ fn one_and_two_threads_give_the_same_bits() {
     assert!(a.neighbors.builds > 2);
     assert!(a.contacts_made > 0 && a.contacts_broken > 0);
     assert!(d.sliding > 0.0 && d.rolling > 0.0 && d.twisting > 0.0 && d.damping > 0.0);
+    // the owner-range partition has split particles (gathered from per-pair records)
+    let split = b.force_buffers().split_particles().len();
+    assert_eq!(b.force_buffers().owner_ranges(), 2);
+    assert!(split > 0, "no split particles");
+    eprintln!("2 threads: {split} split particles of {n}");
+    assert_same(&a, &b, "1 and 2 threads");
+    // the serial path (parallel = false) gives the same bits
+    let serial = run_with(2, steps, false);
+    assert_eq!(serial.force_buffers().owner_ranges(), 0);
+    assert_same(&serial, &b, "serial and 2 threads");
+}
+
+#[test]
+fn three_and_four_threads_give_the_serial_bits() {
+    let steps = 150;
+    let serial = run_with(1, steps, false);
+    for threads in [3, 4] {
+        let b = run(threads, steps);
+        assert_eq!(b.force_buffers().owner_ranges(), threads);
+        assert!(!b.force_buffers().split_particles().is_empty());
+        assert_same(&serial, &b, &format!("serial and {threads} threads"));
+    }
+}
+
+fn assert_same(a: &Simulation, b: &Simulation, what: &str) {
     let (pa, pb) = (&a.system.particles, &b.system.particles);
-    assert!(bits(&pa.position) == bits(&pb.position), "positions differ");
+    assert!(
+        bits(&pa.position) == bits(&pb.position),
+        "{what}: positions differ"
+    );
     assert!(
         bits(&pa.velocity) == bits(&pb.velocity),
-        "velocities differ"
+        "{what}: velocities differ"
     );
     assert!(
         bits(&pa.omega) == bits(&pb.omega),
-        "angular velocities differ"
+        "{what}: angular velocities differ"
     );
     let q = |p: &dustmd::system::Particles| -> Vec<[u64; 4]> {
         p.orientation
@@ -104,11 +137,12 @@ fn one_and_two_threads_give_the_same_bits() {
             })
             .collect()
     };
-    assert!(q(pa) == q(pb), "orientations differ");
-    assert_eq!(a.dissipated, b.dissipated);
-    assert_eq!(a.last, b.last);
+    assert!(q(pa) == q(pb), "{what}: orientations differ");
+    assert_eq!(a.dissipated, b.dissipated, "{what}");
+    assert_eq!(a.last, b.last, "{what}");
     assert_eq!(
         (a.contacts_made, a.contacts_broken),
-        (b.contacts_made, b.contacts_broken)
+        (b.contacts_made, b.contacts_broken),
+        "{what}"
     );
 }
