@@ -5,11 +5,12 @@
 //! sums, which are then added in chunk order, and each particle sums its pairs in pair order.
 //! The result is therefore bit-identical for any number of threads.
 //!
-//! The parallel path splits the chunks into one contiguous range per thread ("owner ranges").
-//! A particle whose pairs all lie in one range is accumulated directly by that thread, in pair
-//! order from zero, as on the serial path; only the particles with pairs in several ranges
-//! ("split", about one lattice layer per range boundary) take their pairs' force records and
-//! are summed afterwards, in pair order from zero as well.
+//! The parallel path splits the chunks into one contiguous range per thread ("owner ranges",
+//! [`OwnerRanges`]). Each particle is accumulated directly, in pair order from zero as on the
+//! serial path, by the thread of the range of its first pair (its home range); only the pairs
+//! of a particle beyond its home range ("split" particles, about one lattice layer per range
+//! boundary) write force records, added in pair order to the home thread's partial sum after
+//! the parallel section.
 
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::wada::{self, WadaSlots};
@@ -214,7 +215,8 @@ trait Sink {
 
 /// Serial path: add straight onto the particles, in pair order. Particle p receives its
 /// contributions in increasing pair index, exactly the order of the owner ranges and of the
-/// gather of split particles on the parallel path, so both give the same bits. The running sums of the current i (pairs are
+/// gather of split particles on the parallel path, so both give the same bits. The running
+/// sums of the current i (pairs are
 /// sorted by i, and every pair with p as j comes before the pairs with p as i) stay in
 /// registers: loading force[i] once at the start of its block and storing it at the end does
 /// the same additions as adding into memory each time.
@@ -295,22 +297,22 @@ impl Sink for Direct<'_> {
 struct OwnerViews<'a> {
     force: Raw<Vector3<f64>>,
     torque: Raw<Vector3<f64>>,
-    /// Per pair: bit 0 set when i is split, bit 1 when j is split.
+    /// Per pair: bit 0 set when i is foreign to the pair's range, bit 1 for j.
     mode: &'a [u8],
-    /// Per-pair records (written for pairs with a split endpoint only).
+    /// Per-pair records (written for pairs with a foreign endpoint only).
     out: Raw<PairForce>,
     totals: Raw<StepTotals>,
     /// Chunk boundaries of the ranges (one range per thread).
     ranges: &'a [usize],
 }
 
-/// Owner-range parallel path: as [`Direct`] for the particles whose pairs all lie in this
-/// thread's range (no other thread touches them, and this thread adds their contributions in
-/// pair order from zero, as the serial path); a pair with a split endpoint (pairs in several
-/// ranges) also writes its record, gathered for the split particles afterwards. The register
-/// sum is only used for non-split i: a split i between two blocks of the same thread leaves
-/// the current block untouched, and every later pair has j > i, so the pending sum of the
-/// current i is never needed in memory before it is flushed.
+/// Owner-range parallel path: as [`Direct`] for the particles whose home is this thread's
+/// range (no other thread writes them, and this thread adds their contributions in pair order
+/// from zero, as the serial path, up to the end of its range); a pair with a foreign endpoint
+/// (a split particle whose home is an earlier range) writes its record instead, added after
+/// the parallel section. The register sum is only used for home i: a foreign i between two
+/// blocks of the same thread leaves the current block untouched, and every later pair has
+/// j > i, so the pending sum of the current i is never needed in memory before it is flushed.
 struct Owner<'a> {
     force: Raw<Vector3<f64>>,
     torque: Raw<Vector3<f64>>,
@@ -323,7 +325,7 @@ struct Owner<'a> {
 
 impl Owner<'_> {
     /// # Safety
-    /// `i` is a non-split particle of the calling thread's range.
+    /// The home range of `i` is the calling thread's.
     #[inline(always)]
     unsafe fn switch_to(&mut self, i: usize) {
         if i != self.current {
@@ -345,6 +347,42 @@ impl Owner<'_> {
     }
 }
 
+impl Owner<'_> {
+    /// A pair with a foreign endpoint (rare): its record, and the direct sums of its home
+    /// endpoint. (Inlined: a call taking `&mut self` could force the running sums of the
+    /// current i out of registers.)
+    ///
+    /// # Safety
+    /// As [`Sink::emit`] of [`Owner`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn emit_split(
+        &mut self,
+        m: u8,
+        k: usize,
+        i: usize,
+        j: usize,
+        f: Vector3<f64>,
+        ti: Vector3<f64>,
+        tj: Vector3<f64>,
+    ) {
+        *self.out.at(k) = PairForce {
+            force_i: f,
+            torque_i: ti,
+            torque_j: tj,
+        };
+        if m & 1 == 0 {
+            self.switch_to(i);
+            self.f += f;
+            self.t += ti;
+        }
+        if m & 2 == 0 {
+            *self.force.at(j) -= f;
+            *self.torque.at(j) += tj;
+        }
+    }
+}
+
 impl Sink for Owner<'_> {
     #[inline(always)]
     fn emit(
@@ -356,26 +394,19 @@ impl Sink for Owner<'_> {
         ti: Vector3<f64>,
         tj: Vector3<f64>,
     ) {
-        // SAFETY: pair k is in the calling thread's range; a non-split particle is touched by
-        // the thread of its range only, a split one only through the records; indices checked
-        // (see `get`)
+        // SAFETY: pair k is in the calling thread's range; a particle is written directly by
+        // the thread of its home range only, in other ranges only through the records; indices
+        // checked (see `get`)
         unsafe {
             let m = get(self.mode, k);
-            if m != 0 {
-                *self.out.at(k) = PairForce {
-                    force_i: f,
-                    torque_i: ti,
-                    torque_j: tj,
-                };
-            }
-            if m & 1 == 0 {
+            if m == 0 {
                 self.switch_to(i);
                 self.f += f;
                 self.t += ti;
-            }
-            if m & 2 == 0 {
                 *self.force.at(j) -= f;
                 *self.torque.at(j) += tj;
+            } else {
+                self.emit_split(m, k, i, j, f, ti, tj);
             }
         }
     }
@@ -385,19 +416,13 @@ impl Sink for Owner<'_> {
         // SAFETY: as `emit`
         unsafe {
             let m = get(self.mode, k);
-            if m != 0 {
-                *self.out.at(k) = PairForce {
-                    force_i: f,
-                    torque_i: Vector3::zeros(),
-                    torque_j: Vector3::zeros(),
-                };
-            }
-            if m & 1 == 0 {
+            if m == 0 {
                 self.switch_to(i);
                 self.f += f;
-            }
-            if m & 2 == 0 {
                 *self.force.at(j) -= f;
+            } else {
+                // (torques stay zero: zero torques added, zero torque records)
+                self.emit_split(m, k, i, j, f, Vector3::zeros(), Vector3::zeros());
             }
         }
     }
@@ -489,20 +514,23 @@ macro_rules! select {
 /// The serial pass of one kernel specialisation.
 type SerialFn = fn(&Views<'_>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
-/// The partition of the pairs of the parallel path: one contiguous range of chunks per thread,
-/// and which particles have pairs in more than one range ("split"). Derived from the pair list
-/// and the thread count only, so kept until either changes.
+/// The partition of the pairs of the parallel path: one contiguous range of chunks per thread.
+/// A particle's home range is the range of its first pair; the home thread accumulates it
+/// directly (from zero, in pair order). A particle with pairs beyond its home range ("split")
+/// takes the force records of those pairs, added in pair order after the parallel section,
+/// continuing the home thread's partial sum: the serial path's order. Derived from the pair
+/// list and the thread count only, so kept until either changes.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct OwnerRanges {
     /// (contact list generation, pairs, particles, threads) this partition was made for.
     key: Option<(u64, usize, usize, usize)>,
     /// Chunk boundaries: range r is chunks `ranges[r]..ranges[r + 1]`.
     ranges: Vec<usize>,
-    /// Per particle: 1 when its pairs lie in more than one range.
-    split: Vec<u8>,
+    /// Per particle: its home range (`u32::MAX` without pairs).
+    home: Vec<u32>,
     /// The split particles, increasing.
     split_list: Vec<u32>,
-    /// Per pair: bit 0 set when i is split, bit 1 when j is split.
+    /// Per pair: bit 0 set when i is foreign to the pair's range (not its home), bit 1 for j.
     mode: Vec<u8>,
 }
 
@@ -522,33 +550,51 @@ impl OwnerRanges {
         self.ranges
             .extend((0..=threads).map(|r| r * n_chunks / threads));
         let ranges = &self.ranges;
-        let range_of = |k: u32| ranges.partition_point(|&c| c * CHUNK <= (k >> 1) as usize) - 1;
+        let range_of =
+            |e: u32| (ranges.partition_point(|&c| c * CHUNK <= (e >> 1) as usize) - 1) as u32;
         let (offsets, adjacency) = (&contacts.offsets, &contacts.adjacency);
-        self.split.clear();
+        self.home.clear();
         self.split_list.clear();
-        self.split.extend((0..n).map(|p| {
+        for p in 0..n {
             let (a, b) = (offsets[p] as usize, offsets[p + 1] as usize);
+            if a == b {
+                self.home.push(u32::MAX);
+                continue;
+            }
             // the adjacency is sorted by pair index: first and last pair suffice
-            (a < b && range_of(adjacency[a]) != range_of(adjacency[b - 1])) as u8
-        }));
-        let split = &self.split;
-        self.split_list
-            .extend((0..n as u32).filter(|&p| split[p as usize] != 0));
+            let home = range_of(adjacency[a]);
+            self.home.push(home);
+            if range_of(adjacency[b - 1]) != home {
+                self.split_list.push(p as u32);
+            }
+        }
+        let home = &self.home;
         self.mode.clear();
-        self.mode.extend(
-            contacts
-                .i
-                .iter()
-                .zip(&contacts.j)
-                .map(|(&i, &j)| split[i as usize] | (split[j as usize] << 1)),
-        );
+        for r in 0..threads {
+            let pairs = ranges[r] * CHUNK..(ranges[r + 1] * CHUNK).min(n_pairs);
+            let r = r as u32;
+            self.mode.extend(
+                contacts.i[pairs.clone()]
+                    .iter()
+                    .zip(&contacts.j[pairs])
+                    .map(|(&i, &j)| {
+                        (home[i as usize] != r) as u8 | (((home[j as usize] != r) as u8) << 1)
+                    }),
+            );
+        }
+        debug_assert_eq!(self.mode.len(), n_pairs);
+    }
+
+    /// First pair index beyond the home range of (split) particle `p`.
+    fn beyond_home(&self, p: usize) -> usize {
+        self.ranges[self.home[p] as usize + 1] * CHUNK
     }
 
     fn heap_bytes(&self) -> (usize, usize) {
         use crate::contact_list::vec_bytes;
         (
             vec_bytes(&self.ranges) + vec_bytes(&self.mode),
-            vec_bytes(&self.split) + vec_bytes(&self.split_list),
+            vec_bytes(&self.home) + vec_bytes(&self.split_list),
         )
     }
 }
@@ -557,8 +603,8 @@ impl OwnerRanges {
 #[derive(Debug, Default, Clone)]
 pub struct ForceBuffers {
     chunk_totals: Vec<StepTotals>,
-    /// Per-pair records of the parallel path (empty until it runs; only the pairs with a split
-    /// endpoint are written).
+    /// Per-pair records of the parallel path (empty until it runs; only the pairs with a
+    /// foreign endpoint are written).
     pub(crate) outputs: Vec<PairForce>,
     /// Rotation matrices of the particles' orientations (Wada pointers only).
     rotation: Vec<Matrix3<f64>>,
@@ -584,7 +630,7 @@ impl ForceBuffers {
         )
     }
 
-    /// The particles the last parallel evaluation gathered from per-pair records (their pairs
+    /// The particles the last parallel evaluation completed from per-pair records (their pairs
     /// span several thread ranges), increasing; empty if the parallel path never ran.
     #[doc(hidden)]
     pub fn split_particles(&self) -> &[u32] {
@@ -753,8 +799,8 @@ pub fn evaluate(
         "the contact list's history layout does not match the model"
     );
     if parallel {
-        // non-split particles are accumulated by the thread of their range from zero; split
-        // ones are gathered below (and overwritten)
+        // every particle is accumulated from zero by the thread of its home range; split ones
+        // get the records of their later pairs added below
         force.fill(Vector3::zeros());
         torque.fill(Vector3::zeros());
         let owners = &buffers.owners;
@@ -782,18 +828,21 @@ pub fn evaluate(
     }
 
     if parallel {
-        // the split particles: their live pairs in pair order from zero, as the serial path
+        // the split particles: the home thread's partial sum, then their live pairs beyond the
+        // home range in pair order (the serial path's order)
         let offsets = &contacts.offsets;
         let adjacency = &contacts.adjacency;
         let active = &contacts.active;
         let outputs = &buffers.outputs;
-        for &p in &buffers.owners.split_list {
+        let owners = &buffers.owners;
+        for &p in &owners.split_list {
             let p = p as usize;
-            let mut fs = Vector3::zeros();
-            let mut ts = Vector3::zeros();
+            let beyond = owners.beyond_home(p);
+            let mut fs = force[p];
+            let mut ts = torque[p];
             for &e in &adjacency[offsets[p] as usize..offsets[p + 1] as usize] {
                 let k = (e >> 1) as usize;
-                if !active[k] {
+                if k < beyond || !active[k] {
                     continue;
                 }
                 let o = &outputs[k];
@@ -1245,9 +1294,13 @@ mod tests {
         o.prepare(&c, 2);
         assert_eq!(o.ranges, [0, 2, 4]);
         assert_eq!(o.split_list, [2 * CHUNK as u32]);
-        assert_eq!(o.mode[2 * CHUNK - 1], 2); // (511, 512): j split
-        assert_eq!(o.mode[2 * CHUNK], 1); // (512, 513): i split
-        assert_eq!(o.mode.iter().filter(|&&m| m != 0).count(), 2);
+        // (511, 512) is in range 0, the home of both; (512, 513) in range 1, the home of 513
+        // but not of 512: the only record
+        assert_eq!(o.home[2 * CHUNK], 0);
+        assert_eq!(o.home[2 * CHUNK + 1], 1);
+        assert_eq!(o.mode[2 * CHUNK], 1);
+        assert_eq!(o.mode.iter().filter(|&&m| m != 0).count(), 1);
+        assert_eq!(o.beyond_home(2 * CHUNK), 2 * CHUNK);
         // 3 ranges of 4 chunks: [0, 1), [1, 2), [2, 4)
         o.prepare(&c, 3);
         assert_eq!(o.ranges, [0, 1, 2, 4]);
