@@ -620,7 +620,7 @@ impl ForceBuffers {
     }
 
     /// Heap bytes held, split into per-pair (outputs, chunk totals, pair modes) and
-    /// per-particle (rotation matrices, split flags) buffers.
+    /// per-particle (rotation matrices, home ranges, split list) buffers.
     pub fn heap_bytes_split(&self) -> (usize, usize) {
         use crate::contact_list::vec_bytes;
         let (op, on) = self.owners.heap_bytes();
