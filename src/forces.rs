@@ -630,9 +630,23 @@ pub struct ForceBuffers {
     rotation: Vec<Matrix3<f64>>,
     /// The pair partition of the parallel path.
     owners: OwnerRanges,
+    /// The spinning thread team that runs the ranges of the parallel path (made on first use;
+    /// rayon is the fallback when its threads cannot be spawned).
+    team: crate::team::TeamSlot,
 }
 
 impl ForceBuffers {
+    /// The thread team of the parallel force pass when one runs (made by an earlier parallel
+    /// pass, the size of the current rayon pool, not switched off by `DUSTMD_TEAM=0`): the
+    /// integrator runs its halves on it too, so its workers stay awake between force passes.
+    pub(crate) fn team(&mut self) -> Option<&mut crate::team::Team> {
+        let size = rayon::current_num_threads();
+        self.team
+            .0
+            .as_mut()
+            .filter(|t| t.size() == size && size > 1 && crate::team::enabled())
+    }
+
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
         let (pairs, particles) = self.heap_bytes_split();
@@ -835,11 +849,12 @@ pub fn evaluate(
         };
         let run: unsafe fn(&Views<'_>, OwnerViews<'_>, usize) =
             select!(run_owned, damp, tang, book);
-        (0..threads)
-            .into_par_iter()
-            .with_max_len(1)
-            // SAFETY: each range runs once, on one thread
-            .for_each(|r| unsafe { run(&views, o, r) });
+        // SAFETY: each range runs once, on one thread
+        let job = |r: usize| unsafe { run(&views, o, r) };
+        match buffers.team.get(threads).filter(|_| crate::team::enabled()) {
+            Some(team) => team.run(&job),
+            None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
+        }
     } else {
         let run: SerialFn = select!(run_serial, damp, tang, book);
         run(&views, &mut buffers.chunk_totals, force, torque);

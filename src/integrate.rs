@@ -257,6 +257,118 @@ pub fn second_half(p: &mut Particles, dt: f64, parallel: bool) -> bool {
     }
 }
 
+/// Most ranges a team pass splits the particles into.
+const MAX_RANGES: usize = 64;
+
+/// A raw slice pointer shared by the ranges of a team pass (each range touches its own part).
+#[derive(Clone, Copy)]
+struct Shared<T>(*mut T);
+// SAFETY: the ranges of a team pass write disjoint index ranges
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    fn of(v: &mut [T]) -> Self {
+        Shared(v.as_mut_ptr())
+    }
+    /// # Safety
+    /// `range` lies within the slice and no other live reference overlaps it.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn part<'a>(self, range: &std::ops::Range<usize>) -> &'a mut [T] {
+        std::slice::from_raw_parts_mut(self.0.add(range.start), range.len())
+    }
+}
+
+/// Particles of range `r` of `ranges` equal ranges.
+fn particle_range(n: usize, ranges: usize, r: usize) -> std::ops::Range<usize> {
+    r * n / ranges..(r + 1) * n / ranges
+}
+
+/// [`first_half_checked`] on a thread team: one contiguous range of particles per thread
+/// (elementwise updates and an order-free max/and merge: the same bits as the serial pass).
+pub fn first_half_checked_team(
+    p: &mut Particles,
+    dt: f64,
+    reference: Option<&[Vector3<f64>]>,
+    team: &mut crate::team::Team,
+) -> HalfStepCheck {
+    let n = p.len();
+    let ranges = team.size().min(MAX_RANGES);
+    let reference = reference.filter(|r| r.len() == n);
+    let (mass, inertia, prescribed) = (&p.mass, &p.inertia, &p.prescribed);
+    let (force, torque) = (&p.force, &p.torque);
+    let (xs, vs, ws, qs) = (
+        Shared::of(&mut p.position),
+        Shared::of(&mut p.velocity),
+        Shared::of(&mut p.omega),
+        Shared::of(&mut p.orientation),
+    );
+    let mut checks = [HalfStepCheck {
+        max_displacement2: 0.0,
+        finite: true,
+    }; MAX_RANGES];
+    let out = Shared::of(&mut checks);
+    team.run(&|r| {
+        if r >= ranges {
+            return;
+        }
+        let rg = particle_range(n, ranges, r);
+        // SAFETY: the ranges are disjoint and each runs once
+        let check = unsafe {
+            first_half_range(
+                xs.part(&rg),
+                vs.part(&rg),
+                ws.part(&rg),
+                qs.part(&rg),
+                &force[rg.clone()],
+                &torque[rg.clone()],
+                &mass[rg.clone()],
+                &inertia[rg.clone()],
+                &prescribed[rg.clone()],
+                reference.map(|x| &x[rg.clone()]),
+                dt,
+            )
+        };
+        // SAFETY: entry r is written by range r only
+        unsafe { out.part(&(r..r + 1))[0] = check };
+    });
+    checks[..ranges].iter().fold(checks[0], |a, &b| a.merge(b))
+}
+
+/// [`second_half`] on a thread team (one range of particles per thread; the same bits).
+pub fn second_half_team(p: &mut Particles, dt: f64, team: &mut crate::team::Team) -> bool {
+    let half = 0.5 * dt;
+    let n = p.len();
+    let ranges = team.size().min(MAX_RANGES);
+    let (mass, inertia, prescribed) = (&p.mass, &p.inertia, &p.prescribed);
+    let (force, torque) = (&p.force, &p.torque);
+    let (vs, ws) = (Shared::of(&mut p.velocity), Shared::of(&mut p.omega));
+    let mut finite = [true; MAX_RANGES];
+    let out = Shared::of(&mut finite);
+    team.run(&|r| {
+        if r >= ranges {
+            return;
+        }
+        let rg = particle_range(n, ranges, r);
+        // SAFETY: the ranges are disjoint and each runs once
+        let ok = unsafe {
+            second_half_range(
+                vs.part(&rg),
+                ws.part(&rg),
+                &force[rg.clone()],
+                &torque[rg.clone()],
+                &mass[rg.clone()],
+                &inertia[rg.clone()],
+                &prescribed[rg.clone()],
+                half,
+            )
+        };
+        // SAFETY: entry r is written by range r only
+        unsafe { out.part(&(r..r + 1))[0] = ok };
+    });
+    finite[..ranges].iter().all(|&f| f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -26,6 +26,7 @@ pub mod preset;
 pub mod scene;
 pub mod simulation;
 pub mod system;
+pub mod team;
 pub mod theory;
 
 pub use error::{Error, Result};

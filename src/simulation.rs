@@ -242,12 +242,26 @@ impl Simulation {
         let n = self.system.particles.len();
         let reference = self.neighbors.reference();
         let built = reference.len() == n;
-        let drift = integrate::first_half_checked(
-            &mut self.system.particles,
-            dt,
-            self.parallel,
-            Some(reference),
-        );
+        // the integrator shares the force pass's thread team when there is one (same bits)
+        let team = if self.parallel {
+            self.buffers.team()
+        } else {
+            None
+        };
+        let drift = match team {
+            Some(team) => integrate::first_half_checked_team(
+                &mut self.system.particles,
+                dt,
+                Some(reference),
+                team,
+            ),
+            None => integrate::first_half_checked(
+                &mut self.system.particles,
+                dt,
+                self.parallel,
+                Some(reference),
+            ),
+        };
         self.step += 1;
         self.time = self.step as f64 * dt;
         // rebuild when some particle moved more than skin/2 since the last build (as
@@ -264,7 +278,15 @@ impl Simulation {
             self.kernel,
             &mut self.buffers,
         );
-        let kick_finite = integrate::second_half(&mut self.system.particles, dt, self.parallel);
+        let team = if self.parallel {
+            self.buffers.team()
+        } else {
+            None
+        };
+        let kick_finite = match team {
+            Some(team) => integrate::second_half_team(&mut self.system.particles, dt, team),
+            None => integrate::second_half(&mut self.system.particles, dt, self.parallel),
+        };
         let d = &mut self.dissipated;
         d.hysteresis += t.hysteresis;
         d.damping += t.damping;
