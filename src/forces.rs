@@ -761,7 +761,21 @@ pub fn evaluate(
         let convert = |(m, q): (&mut Matrix3<f64>, &nalgebra::UnitQuaternion<f64>)| {
             *m = q.to_rotation_matrix().into_inner();
         };
-        if threads_parallel && q.len() > 4 * CHUNK {
+        let team = if parallel && crate::team::enabled() {
+            buffers.team.get(threads)
+        } else {
+            None
+        };
+        if let Some(team) = team {
+            // one contiguous range per thread of the team (elementwise: the same bits)
+            let (n, out) = (q.len(), Raw::new(r));
+            team.run(&|t| {
+                for k in t * n / threads..(t + 1) * n / threads {
+                    // SAFETY: the ranges are disjoint and each runs once
+                    unsafe { *out.at(k) = q[k].to_rotation_matrix().into_inner() };
+                }
+            });
+        } else if threads_parallel && q.len() > 4 * CHUNK {
             r.par_iter_mut().zip(q.par_iter()).for_each(convert);
         } else {
             r.iter_mut().zip(q.iter()).for_each(convert);
