@@ -770,9 +770,10 @@ pub fn evaluate(
             // one contiguous range per thread of the team (elementwise: the same bits)
             let (n, out) = (q.len(), Raw::new(r));
             team.run(&|t| {
-                for k in t * n / threads..(t + 1) * n / threads {
+                let range = t * n / threads..(t + 1) * n / threads;
+                for (k, q) in q[range.clone()].iter().enumerate() {
                     // SAFETY: the ranges are disjoint and each runs once
-                    unsafe { *out.at(k) = q[k].to_rotation_matrix().into_inner() };
+                    unsafe { *out.at(range.start + k) = q.to_rotation_matrix().into_inner() };
                 }
             });
         } else if threads_parallel && q.len() > 4 * CHUNK {
