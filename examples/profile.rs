@@ -69,20 +69,7 @@ fn main() {
     if stir {
         // as tests/threads.rs: a shear flow plus noise and random spins (breaks, new contacts,
         // readjustments), and a thin skin below (many neighbour rebuilds)
-        let mut s: u64 = 99;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let p = &mut sys.particles;
-        for k in 0..p.len() {
-            let x = p.position[k];
-            p.velocity[k] = nalgebra::Vector3::new(2e4 * x.y, 0.0, 0.0)
-                + nalgebra::Vector3::new(rnd(), rnd(), rnd()) * 0.5;
-            p.omega[k] = nalgebra::Vector3::new(rnd(), rnd(), rnd()) * 2e7;
-        }
+        dustmd::experiment::bench::stir(&mut sys, 99);
     }
     let mut sim = Simulation::new(
         sys,

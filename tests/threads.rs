@@ -12,20 +12,7 @@ fn setup(parallel: bool) -> Simulation {
     assert!(name.contains("twisting (wada)"));
     let mut sys = elastic_ball(&model, 1.1e-5);
     // stir the ball hard enough for readjustment events, breaks and new contacts
-    let mut s: u64 = 99;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    let p = &mut sys.particles;
-    for k in 0..p.len() {
-        let x = p.position[k];
-        // a shear flow plus noise, and random spins
-        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
-        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
-    }
+    dustmd::experiment::bench::stir(&mut sys, 99);
     Simulation::new(
         sys,
         RunOptions {

@@ -11,19 +11,7 @@ use nalgebra::Vector3;
 fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
     let (_, model) = effect_configs()[config];
     let mut sys = elastic_ball(&model, 6e-6);
-    let mut s: u64 = 7;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    let p = &mut sys.particles;
-    for k in 0..p.len() {
-        let x = p.position[k];
-        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
-        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
-    }
+    dustmd::experiment::bench::stir(&mut sys, 7);
     let mut sim = Simulation::new(
         sys,
         RunOptions {

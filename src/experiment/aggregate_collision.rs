@@ -360,13 +360,7 @@ mod tests {
     /// The grid search gives exactly the all-pairs minimum, near (grid path) and far (fallback).
     #[test]
     fn min_gap_equals_the_all_pairs_minimum() {
-        let mut s: u64 = 3;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = crate::experiment::bench::centred_uniform(3);
         let r = 6e-7;
         let cloud = |rnd: &mut dyn FnMut() -> f64| -> Vec<Vector3<f64>> {
             (0..300)

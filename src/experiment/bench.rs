@@ -40,6 +40,33 @@ pub fn hcp_ball(a: f64, rc: f64) -> Vec<Vector3<f64>> {
     out
 }
 
+/// A deterministic stream of uniform variates in [−0.5, 0.5) (a 64-bit LCG, the top 53 bits):
+/// cheap, reproducible noise for benchmark and test scenes (not for physics sampling, which
+/// uses ChaCha20 in `aggregate`).
+pub fn centred_uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+/// Stir a system hard: a shear flow v_x = 2e4 s⁻¹ · y plus uniform noise of ±0.25 m/s per
+/// component and random spins of ±1e7 rad/s per component (stream `seed`): contacts break and
+/// form, Wada pointers readjust, LAMMPS springs reach their caps. For tests and profiles of the
+/// event paths.
+pub fn stir(sys: &mut System, seed: u64) {
+    let mut rnd = centred_uniform(seed);
+    let p = &mut sys.particles;
+    for k in 0..p.len() {
+        let x = p.position[k];
+        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
+        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
+    }
+}
+
 /// A compact silica ball (hcp at equilibrium spacing) with small deterministic velocities,
 /// so that contacts stay elastic during a benchmark.
 pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> System {
@@ -47,13 +74,7 @@ pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> System {
     let p = PairProperties::same(&m);
     let jkr = crate::contact::Jkr::new(p.surface_energy, p.reduced_radius, p.effective_modulus);
     let sites = hcp_ball(2.0 * m.radius - jkr.equilibrium_overlap, ball_radius);
-    let mut s: u64 = 12345;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rnd = centred_uniform(12345);
     let specs: Vec<ParticleSpec> = sites
         .iter()
         .map(|x| ParticleSpec {
