@@ -13,9 +13,9 @@
 
 mod common;
 
+use common::have;
 use dustmd::harness::cases::{self, check_case, check_decks, Case, CheckOptions};
 use dustmd::harness::compare;
-use dustmd::harness::run::{find_program, Code};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -122,25 +122,6 @@ fn decks_regenerate_byte_for_byte() {
         );
         let decks = std::fs::read_dir(case.dir.join("decks")).unwrap().count();
         println!("{name}: {decks} deck directories reproduced");
-    }
-}
-
-/// True when the code is installed; otherwise fail in CI, print "skipped" elsewhere.
-fn have(code: Code) -> bool {
-    match find_program(code, None) {
-        Ok(_) => true,
-        Err(e) => {
-            if common::in_ci() {
-                panic!("CI is set but {e}");
-            }
-            use std::io::Write as _;
-            let _ = writeln!(
-                std::io::stderr(),
-                "skipped: {} not found ({e})",
-                code.program()
-            );
-            false
-        }
     }
 }
 

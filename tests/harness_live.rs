@@ -14,12 +14,13 @@
 
 mod common;
 
+use common::have;
 use dustmd::experiment::collide::{collide, MonomerCollision};
 use dustmd::experiment::run::run_scene;
 use dustmd::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
 use dustmd::harness::liggghts::{write_liggghts_deck, LiggghtsDeckOptions, ThorntonNingDeckParams};
 use dustmd::harness::parse::Observables;
-use dustmd::harness::run::{find_program, Code, CodeRun, RunOptions};
+use dustmd::harness::run::{Code, CodeRun, RunOptions};
 use dustmd::harness::units;
 use dustmd::observe::centre_of_mass;
 use dustmd::scene::Scene;
@@ -31,26 +32,6 @@ const TWO_BODY_TOL: f64 = 1e-6;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// True when the code is installed; otherwise fail in CI, print "skipped" elsewhere.
-fn have(code: Code) -> bool {
-    match find_program(code, None) {
-        Ok(_) => true,
-        Err(e) => {
-            if common::in_ci() {
-                panic!("CI is set but {e}");
-            }
-            // straight to the stderr handle: libtest does not capture it, so the skip is visible
-            use std::io::Write as _;
-            let _ = writeln!(
-                std::io::stderr(),
-                "skipped: {} not found ({e})",
-                code.program()
-            );
-            false
-        }
-    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {

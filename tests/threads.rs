@@ -3,9 +3,10 @@
 //! to split) stepped with `parallel = true` in 1-, 2-, 3- and 4-thread rayon pools and with
 //! `parallel = false`.
 
+mod common;
+
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 use dustmd::simulation::{RunOptions, Simulation};
-use nalgebra::Vector3;
 
 fn setup(parallel: bool) -> Simulation {
     let (name, model) = effect_configs()[4];
@@ -41,12 +42,6 @@ fn run_with(threads: usize, steps: usize, parallel: bool) -> Simulation {
         }
     });
     sim
-}
-
-fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
-    v.iter()
-        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
-        .collect()
 }
 
 #[test]
@@ -102,29 +97,7 @@ fn three_and_four_threads_give_the_serial_bits() {
 }
 
 fn assert_same(a: &Simulation, b: &Simulation, what: &str) {
-    let (pa, pb) = (&a.system.particles, &b.system.particles);
-    assert!(
-        bits(&pa.position) == bits(&pb.position),
-        "{what}: positions differ"
-    );
-    assert!(
-        bits(&pa.velocity) == bits(&pb.velocity),
-        "{what}: velocities differ"
-    );
-    assert!(
-        bits(&pa.omega) == bits(&pb.omega),
-        "{what}: angular velocities differ"
-    );
-    let q = |p: &dustmd::system::Particles| -> Vec<[u64; 4]> {
-        p.orientation
-            .iter()
-            .map(|q| {
-                let c = q.coords;
-                [c.x.to_bits(), c.y.to_bits(), c.z.to_bits(), c.w.to_bits()]
-            })
-            .collect()
-    };
-    assert!(q(pa) == q(pb), "{what}: orientations differ");
+    common::assert_same_particles(a, b, what);
     assert_eq!(a.dissipated, b.dissipated, "{what}");
     assert_eq!(a.last, b.last, "{what}");
     assert_eq!(

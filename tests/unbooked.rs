@@ -3,10 +3,11 @@
 //! events, for the full Wada and the full LAMMPS-family models on a stirred ball with
 //! readjustments, caps, breaks and new contacts; and it books nothing.
 
+mod common;
+
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 use dustmd::forces::KernelChoice;
 use dustmd::simulation::{RunOptions, Simulation};
-use nalgebra::Vector3;
 
 fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
     let (_, model) = effect_configs()[config];
@@ -26,12 +27,6 @@ fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
         sim.step().unwrap();
     }
     sim
-}
-
-fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
-    v.iter()
-        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
-        .collect()
 }
 
 fn check(config: usize) {
@@ -54,20 +49,7 @@ fn check(config: usize) {
         d.sliding != 0.0 && d.rolling != 0.0 && d.twisting != 0.0,
         "{name}"
     );
-    let (pa, pb) = (&a.system.particles, &b.system.particles);
-    assert!(
-        bits(&pa.position) == bits(&pb.position),
-        "{name}: positions"
-    );
-    assert!(
-        bits(&pa.velocity) == bits(&pb.velocity),
-        "{name}: velocities"
-    );
-    assert!(bits(&pa.omega) == bits(&pb.omega), "{name}: spins");
-    assert!(
-        pa.orientation == pb.orientation,
-        "{name}: orientations differ"
-    );
+    common::assert_same_particles(&a, &b, name);
     assert_eq!(
         (a.contacts_made, a.contacts_broken, a.last.active),
         (b.contacts_made, b.contacts_broken, b.last.active),

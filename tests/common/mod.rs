@@ -63,3 +63,62 @@ pub fn monomers_toml(sites: &[[f64; 3]]) -> String {
         .collect();
     format!("[{}]", items.join(", "))
 }
+
+/// True when the code is installed; otherwise fail in CI, print "skipped" elsewhere.
+pub fn have(code: dustmd::harness::run::Code) -> bool {
+    match dustmd::harness::run::find_program(code, None) {
+        Ok(_) => true,
+        Err(e) => {
+            if in_ci() {
+                panic!("CI is set but {e}");
+            }
+            // straight to the stderr handle: libtest does not capture it, so the skip is visible
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "skipped: {} not found ({e})",
+                code.program()
+            );
+            false
+        }
+    }
+}
+
+/// Bits of a list of vectors (for exact comparisons).
+pub fn bits(v: &[nalgebra::Vector3<f64>]) -> Vec<[u64; 3]> {
+    v.iter()
+        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+        .collect()
+}
+
+/// Positions, velocities, angular velocities and orientations of two simulations are the same
+/// bits (`what` names the comparison in the message).
+pub fn assert_same_particles(
+    a: &dustmd::simulation::Simulation,
+    b: &dustmd::simulation::Simulation,
+    what: &str,
+) {
+    let (pa, pb) = (&a.system.particles, &b.system.particles);
+    assert!(
+        bits(&pa.position) == bits(&pb.position),
+        "{what}: positions differ"
+    );
+    assert!(
+        bits(&pa.velocity) == bits(&pb.velocity),
+        "{what}: velocities differ"
+    );
+    assert!(
+        bits(&pa.omega) == bits(&pb.omega),
+        "{what}: angular velocities differ"
+    );
+    let q = |p: &dustmd::system::Particles| -> Vec<[u64; 4]> {
+        p.orientation
+            .iter()
+            .map(|q| {
+                let c = q.coords;
+                [c.x.to_bits(), c.y.to_bits(), c.z.to_bits(), c.w.to_bits()]
+            })
+            .collect()
+    };
+    assert!(q(pa) == q(pb), "{what}: orientations differ");
+}
