@@ -64,6 +64,13 @@ pub enum AggregateError {
         #[source]
         source: std::io::Error,
     },
+    /// A file parses but its monomers do not form one body of the stated radius.
+    #[error("{path}: {message} (valid: {valid})")]
+    Geometry {
+        path: PathBuf,
+        message: String,
+        valid: String,
+    },
     /// A file does not have the expected content.
     #[error("{path}:{line}: expected {expected}, found {found}")]
     Parse {
@@ -105,6 +112,14 @@ impl From<AggregateError> for crate::Error {
             } => crate::Error::Output {
                 path,
                 message: format!("line {line}: expected {expected}, found {found}"),
+            },
+            AggregateError::Geometry {
+                path,
+                message,
+                valid,
+            } => crate::Error::Output {
+                path,
+                message: format!("{message} (valid: {valid})"),
             },
             other @ AggregateError::Generation { .. } => {
                 crate::Error::InitialState(other.to_string())

@@ -203,12 +203,18 @@ pub enum Command {
         /// Time step (s); default: see above.
         #[arg(long)]
         dt: Option<f64>,
-        /// Initial surface gap (m).
-        #[arg(long, default_value_t = 2e-11)]
-        gap: f64,
-        /// A contact still alive this many normal periods after forming counts as stuck.
-        #[arg(long, default_value_t = 20.0)]
-        stick_periods: f64,
+        /// Initial surface gap (m) [default: 2e-11 for monomers, 1e-8 for aggregates (between
+        /// the closest monomers)].
+        #[arg(long)]
+        gap: Option<f64>,
+        /// Monomers only: a contact still alive this many normal periods after forming counts
+        /// as stuck [default: 20].
+        #[arg(long)]
+        stick_periods: Option<f64>,
+        /// Aggregates only: worker threads of the force pass (results are bit-identical for
+        /// any value) [default: 1].
+        #[arg(long)]
+        threads: Option<usize>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -223,18 +229,19 @@ pub enum Command {
         /// without it the orientations of the files are kept.
         #[arg(long)]
         orientation_seed: Option<u64>,
-        /// Aggregate collision: simulated time after first contact that counts as stuck (s).
-        #[arg(long, default_value_t = 2e-5)]
-        time_cap: f64,
+        /// Aggregate collision: simulated time after first contact that counts as stuck (s)
+        /// [default: 2e-5].
+        #[arg(long)]
+        time_cap: Option<f64>,
         /// Aggregate collision: write the dissipation channels over time to this CSV.
         #[arg(long)]
         channels: Option<PathBuf>,
         /// Write an extended-XYZ trajectory (OVITO, ParaView) to this file.
         #[arg(long)]
         dump: Option<PathBuf>,
-        /// Steps between trajectory frames.
-        #[arg(long, default_value_t = 1000)]
-        dump_every: u64,
+        /// Aggregate collision: steps between trajectory frames (>= 1) [default: 1000].
+        #[arg(long)]
+        dump_every: Option<u64>,
     },
     /// What accuracy costs in time: ladders of time steps (and Verlet skins) on a head-on
     /// monomer pair and an aggregate collision; errors of e, v_out and the largest tension
@@ -704,6 +711,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             dt,
             gap,
             stick_periods,
+            threads,
             json,
             projectile,
             target,
@@ -713,6 +721,46 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             dump,
             dump_every,
         } => {
+            let aggregate_mode = projectile.is_some();
+            let (mode, other) = if aggregate_mode {
+                ("an aggregate collision (--projectile/--target)", "monomer pairs")
+            } else {
+                ("a monomer pair", "aggregate collisions (--projectile/--target)")
+            };
+            let only_other: &[(&str, bool)] = if aggregate_mode {
+                &[("--stick-periods", stick_periods.is_some())]
+            } else {
+                &[
+                    ("--orientation-seed", orientation_seed.is_some()),
+                    ("--time-cap", time_cap.is_some()),
+                    ("--channels", channels.is_some()),
+                    ("--dump", dump.is_some()),
+                    ("--dump-every", dump_every.is_some()),
+                    ("--threads", threads.is_some()),
+                ]
+            };
+            if let Some((flag, _)) = only_other.iter().find(|f| f.1) {
+                bail!("{flag} applies to {other} only; this is {mode}");
+            }
+            if dump_every.is_some() && dump.is_none() {
+                bail!("--dump-every needs --dump FILE");
+            }
+            if dump_every == Some(0) {
+                bail!("--dump-every 0: the steps between frames must be >= 1");
+            }
+            if let Some(n) = threads {
+                crate::experiment::check_threads(n, "--threads")?;
+            }
+            if matches!(normal, Some(NormalArg::Hertz)) && detach.is_some() {
+                bail!("--detach applies to the JKR normal slot only (Hertz has no adhesion and no break rule)");
+            }
+            if let Some(g) = gap {
+                if !(g.is_finite() && g >= 0.0) {
+                    bail!("--gap {g:e}: the initial surface gap must be >= 0 m (finite)");
+                }
+            }
+            let time_cap = time_cap.unwrap_or(2e-5);
+            let dump_every = dump_every.unwrap_or(1000);
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
                 if !(g.is_finite() && g >= 0.0) {
@@ -785,16 +833,35 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     velocity,
                     impact_parameter,
                     dt: sys_dt,
-                    gap: 1e-8,
+                    gap: gap.unwrap_or(1e-8),
                     time_cap,
                     hold_steps: 1000,
                     settle_time: 2e-6,
                     thresholds: Default::default(),
                     record_every: if channels.is_some() { 200 } else { 0 },
-                    parallel: false,
+                    parallel: threads.unwrap_or(1) > 1,
                     dump: dump.clone().map(|p| (p, dump_every)),
                 };
-                let r = crate::experiment::aggregate_collision::run(&c)?;
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.unwrap_or(1))
+                    .build()
+                    .context("building the thread pool")?;
+                let mut meter = crate::output::progress::Meter::new("collide");
+                let r = pool.install(|| {
+                    crate::experiment::aggregate_collision::run_observed(&c, None, &mut |p| {
+                        meter.update(
+                            p.step,
+                            p.cap_step,
+                            &format!(
+                                "t = {:.3e} s, {} contacts{}",
+                                p.time,
+                                p.contacts,
+                                if p.touched { "" } else { ", approaching" }
+                            ),
+                        )
+                    })
+                })?;
+                meter.finish();
                 if let Some(f) = &channels {
                     output::write_csv(f, &r.channels)?;
                 }
@@ -839,8 +906,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 velocity,
                 impact_parameter,
                 dt,
-                gap,
-                stick_periods,
+                gap: gap.unwrap_or(2e-11),
+                stick_periods: stick_periods.unwrap_or(20.0),
             };
             let r = collide::collide(&c)?;
             if json {

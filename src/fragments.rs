@@ -131,6 +131,8 @@ pub enum Outcome {
     FragmentationOne,
     /// Both fragmented.
     FragmentationBoth,
+    /// The bodies never touched (an off-axis collision whose paths do not cross); no e.
+    Miss,
 }
 
 impl Outcome {
@@ -141,6 +143,7 @@ impl Outcome {
             Outcome::Bounce => "bounce",
             Outcome::FragmentationOne => "fragmentation_one",
             Outcome::FragmentationBoth => "fragmentation_both",
+            Outcome::Miss => "miss",
         }
     }
 }

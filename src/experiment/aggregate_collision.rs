@@ -119,6 +119,29 @@ fn min_gap(a: &[Vector3<f64>], b: &[Vector3<f64>], offset: &Vector3<f64>, r: f64
     best.sqrt() - 2.0 * r
 }
 
+/// Outer radius of a centred body: largest centre distance plus the monomer radius (m).
+fn outer_radius(xs: &[Vector3<f64>], r: f64) -> f64 {
+    xs.iter().map(|x| x.norm()).fold(0.0, f64::max) + r
+}
+
+/// Whether any monomer of `a` passes within touching distance 2r of a monomer of `b` shifted
+/// laterally by (`b_y`, 0) when `b` moves along −x: the bodies fly on straight lines without
+/// spin until their first contact, and contacts form only at touch, so without such a pair
+/// the collision is a miss. O(N) through a grid of `b` in the (y, z) plane.
+pub fn paths_cross(a: &[Vector3<f64>], b: &[Vector3<f64>], b_y: f64, r: f64) -> bool {
+    let touch = 2.0 * r;
+    let flat: Vec<Vector3<f64>> = b.iter().map(|y| Vector3::new(0.0, y.y + b_y, y.z)).collect();
+    let grid = crate::aggregate::grid::Grid::from_points(touch, &flat);
+    a.iter().any(|x| {
+        let p = Vector3::new(0.0, x.y, x.z);
+        let mut hit = false;
+        grid.for_each_near(&grid.cell_of(&p), 1, |k| {
+            hit |= (flat[k as usize] - p).norm_squared() < touch * touch;
+        });
+        hit
+    })
+}
+
 /// Build the two-body system (projectile body 0 at the origin moving +x).
 pub fn build(c: &AggregateCollision) -> Result<System> {
     if c.projectile.is_empty() || c.target.is_empty() {
@@ -138,6 +161,19 @@ pub fn build(c: &AggregateCollision) -> Result<System> {
     let r = c.material.radius;
     let a = centred(&c.projectile, &c.orientation_projectile);
     let b = centred(&c.target, &c.orientation_target);
+    let reach = outer_radius(&a, r) + outer_radius(&b, r);
+    if !(c.impact_parameter.is_finite() && c.impact_parameter >= 0.0 && c.impact_parameter < reach)
+    {
+        return Err(Error::param(
+            "impact_parameter",
+            format!(
+                "{} m is beyond the bodies' extent (sum of the outer radii {reach:.4e} m): \
+                 the bodies cannot touch",
+                c.impact_parameter
+            ),
+            format!("0 <= b < {reach:.4e} m"),
+        ));
+    }
     let ax = a.iter().map(|x| x.x).fold(f64::NEG_INFINITY, f64::max);
     let bx = b.iter().map(|x| x.x).fold(f64::INFINITY, f64::min);
     let mut offset = Vector3::new(ax - bx + 2.0 * r + c.gap, c.impact_parameter, 0.0);
@@ -184,18 +220,73 @@ pub fn labels(sim: &Simulation) -> Vec<usize> {
     )
 }
 
+/// Whether a live contact joins a monomer of body 0 to one of body 1.
+fn inter_body_contact(sim: &Simulation) -> bool {
+    let c = &sim.contacts;
+    let body = &sim.system.particles.body;
+    (0..c.len()).any(|k| c.active[k] && body[c.i()[k] as usize] != body[c.j()[k] as usize])
+}
+
+/// Whether the centres of mass of the projectile (the first `n_a` monomers) and the target
+/// move apart.
+fn bodies_receding(sim: &Simulation, n_a: usize) -> bool {
+    let p = &sim.system.particles;
+    let mut com = [Vector3::zeros(); 2];
+    let mut vel = [Vector3::zeros(); 2];
+    let mut mass = [0.0; 2];
+    for k in 0..p.len() {
+        let s = usize::from(k >= n_a);
+        mass[s] += p.mass[k];
+        com[s] += p.mass[k] * p.position[k];
+        vel[s] += p.mass[k] * p.velocity[k];
+    }
+    (com[1] / mass[1] - com[0] / mass[0]).dot(&(vel[1] / mass[1] - vel[0] / mass[0])) > 0.0
+}
+
 /// Run one collision (default neighbour skin).
 pub fn run(c: &AggregateCollision) -> Result<AggregateCollisionResult> {
     run_with_skin(c, None)
 }
+
+/// Where a running collision is, passed to a progress observer every [`PROGRESS_EVERY`] steps.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Step at which the time cap stops the run.
+    pub cap_step: u64,
+    /// Live contacts.
+    pub contacts: u32,
+    /// Whether the bodies have touched.
+    pub touched: bool,
+}
+
+/// Steps between two calls of the progress observer.
+pub const PROGRESS_EVERY: u64 = 1000;
 
 /// Run one collision with a Verlet skin (m; `None` = the default of [`RunOptions`]).
 pub fn run_with_skin(
     c: &AggregateCollision,
     skin: Option<f64>,
 ) -> Result<AggregateCollisionResult> {
+    run_observed(c, skin, &mut |_| {})
+}
+
+/// [`run_with_skin`] that reports its [`Progress`] to `progress` every [`PROGRESS_EVERY`] steps.
+pub fn run_observed(
+    c: &AggregateCollision,
+    skin: Option<f64>,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<AggregateCollisionResult> {
     let start = Instant::now();
     let sys = build(c)?;
+    let miss = !paths_cross(
+        &centred(&c.projectile, &c.orientation_projectile),
+        &centred(&c.target, &c.orientation_target),
+        c.impact_parameter,
+        c.material.radius,
+    );
     let mut sim = Simulation::new(
         sys,
         RunOptions {
@@ -229,7 +320,7 @@ pub fn run_with_skin(
     let mut apart_for = 0u64;
     let mut last_change = 0u64;
     let mut touched = false;
-    let mut stopped_by = "time_cap";
+    let mut stopped_by = if miss { "miss" } else { "time_cap" };
     let mut channels = vec![];
     let record = |sim: &Simulation, channels: &mut Vec<ChannelSample>| {
         let e = sim.energy();
@@ -246,15 +337,23 @@ pub fn run_with_skin(
             kinetic: e.kinetic_translation + e.kinetic_rotation,
         });
     };
-    while sim.step < cap_steps {
+    while !miss && sim.step < cap_steps {
         sim.step()?;
         max_tension = max_tension.max(sim.last.max_tension);
         if sim.last.made > 0 || sim.last.broken > 0 {
             last_change = sim.step;
             if sim.last.made > 0 && !touched {
-                // any contact between the bodies?
-                touched = true;
+                touched = inter_body_contact(&sim);
             }
+        }
+        if sim.step % PROGRESS_EVERY == 0 {
+            progress(&Progress {
+                step: sim.step,
+                time: sim.time,
+                cap_step: cap_steps,
+                contacts: sim.last.active,
+                touched,
+            });
         }
         if c.record_every > 0 && sim.step % c.record_every == 0 {
             record(&sim, &mut channels);
@@ -264,7 +363,16 @@ pub fn run_with_skin(
                 d.frame(&sim.system.particles, sim.step, sim.time)?;
             }
         }
-        if !touched || sim.step % check != 0 {
+        if sim.step % check != 0 {
+            continue;
+        }
+        if !touched {
+            // a grazing pass can step over the touching window: receding bodies that never
+            // touched have missed each other
+            if bodies_receding(&sim, n_a) {
+                stopped_by = "miss";
+                break;
+            }
             continue;
         }
         let lab = labels(&sim);
@@ -316,6 +424,11 @@ pub fn run_with_skin(
         sizes,
         largest_below_half_projectile,
     } = fragments::classify(&lab, &body, &c.thresholds);
+    let outcome = if stopped_by == "miss" {
+        fragments::Outcome::Miss
+    } else {
+        outcome
+    };
     let (mut e_v, mut e, mut v_eff) = (f64::NAN, f64::NAN, f64::NAN);
     if outcome == fragments::Outcome::Bounce {
         let f0: Vec<usize> = (0..n).filter(|&k| lab[k] == 0).collect();

@@ -147,13 +147,18 @@ pub fn load(path: &Path) -> Result<Aggregate, AggregateError> {
     parse(&text, path)
 }
 
-/// Parse aggregate text (either format); `path` names it in messages.
+/// Parse aggregate text (either format) and check its geometry ([`check_geometry`]); `path`
+/// names it in messages.
 pub fn parse(text: &str, path: &Path) -> Result<Aggregate, AggregateError> {
     let first = text.lines().next().unwrap_or("").trim();
     if first.split_whitespace().next() == Some(MAGIC) {
-        parse_native(text, path)
+        let agg = parse_native(text, path)?;
+        check_geometry(&agg, path)?;
+        Ok(agg)
     } else if first.parse::<usize>().is_ok() {
-        parse_extended_xyz(text, path)
+        let agg = parse_extended_xyz(text, path)?;
+        check_geometry(&agg, path)?;
+        Ok(agg)
     } else {
         Err(err(
             path,
@@ -164,6 +169,72 @@ pub fn parse(text: &str, path: &Path) -> Result<Aggregate, AggregateError> {
             first,
         ))
     }
+}
+
+/// Every monomer must belong to one connected body at the stated monomer radius r (centre
+/// distance < 2r to some other monomer, all joined) and no two centres may be closer than r
+/// (half a diameter overlapped: no contact model holds that). A file cut inside a number or
+/// edited by hand (e.g. `6.86e-6` cut to `6.86`) puts a monomer metres away; this finds it.
+pub fn check_geometry(agg: &Aggregate, path: &Path) -> Result<(), AggregateError> {
+    use crate::aggregate::grid::{components, pairs_within};
+    let n = agg.len();
+    if n < 2 {
+        return Ok(());
+    }
+    let r = agg.radius;
+    let pairs = pairs_within(&agg.positions, 2.0 * r);
+    let (labels, sizes) = components(n, &pairs);
+    let position = |k: usize| {
+        let x = agg.positions[k];
+        format!("({:e}, {:e}, {:e}) m", x.x, x.y, x.z)
+    };
+    if sizes.len() > 1 {
+        let (main, _) = sizes
+            .iter()
+            .enumerate()
+            .max_by_key(|(l, s)| (**s, std::cmp::Reverse(*l)))
+            .unwrap_or((0, &0));
+        let k = (0..n).find(|&k| labels[k] as usize != main).unwrap_or(0);
+        let nearest = (0..n)
+            .filter(|&j| labels[j] as usize == main)
+            .map(|j| (agg.positions[j] - agg.positions[k]).norm())
+            .fold(f64::INFINITY, f64::min);
+        return Err(AggregateError::Geometry {
+            path: path.to_path_buf(),
+            message: format!(
+                "monomer {} of {n} at {} is not connected to the body ({} pieces; its centre \
+                 is {nearest:.4e} m from the nearest monomer of the largest piece): the file \
+                 may be cut or edited",
+                k + 1,
+                position(k),
+                sizes.len()
+            ),
+            valid: format!(
+                "one connected body: every monomer within 2r = {:e} m of another (r = the \
+                 file's radius {r:e} m)",
+                2.0 * r
+            ),
+        });
+    }
+    if let Some(&(i, j)) = pairs
+        .iter()
+        .find(|&&(i, j)| (agg.positions[i as usize] - agg.positions[j as usize]).norm() < r)
+    {
+        let (i, j) = (i as usize, j as usize);
+        return Err(AggregateError::Geometry {
+            path: path.to_path_buf(),
+            message: format!(
+                "monomers {} and {} (at {} and {}) are {:.4e} m apart",
+                i.min(j) + 1,
+                i.max(j) + 1,
+                position(i.min(j)),
+                position(i.max(j)),
+                (agg.positions[i] - agg.positions[j]).norm()
+            ),
+            valid: format!("centre distances >= r = {r:e} m"),
+        });
+    }
+    Ok(())
 }
 
 fn err(path: &Path, line: usize, expected: impl Into<String>, found: &str) -> AggregateError {

@@ -3,6 +3,7 @@
 
 pub mod aggregate_io;
 pub mod dump;
+pub mod progress;
 pub mod svg;
 
 use crate::error::{Error, Result};
