@@ -723,9 +723,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             let aggregate_mode = projectile.is_some();
             let (mode, other) = if aggregate_mode {
-                ("an aggregate collision (--projectile/--target)", "monomer pairs")
+                (
+                    "an aggregate collision (--projectile/--target)",
+                    "monomer pairs",
+                )
             } else {
-                ("a monomer pair", "aggregate collisions (--projectile/--target)")
+                (
+                    "a monomer pair",
+                    "aggregate collisions (--projectile/--target)",
+                )
             };
             let only_other: &[(&str, bool)] = if aggregate_mode {
                 &[("--stick-periods", stick_periods.is_some())]

@@ -30,7 +30,12 @@ fn lattice(n: usize, seed: u64) -> Aggregate {
     .unwrap()
 }
 
-fn collision(a: Vec<Vector3<f64>>, b: Vec<Vector3<f64>>, v: f64, impact: f64) -> AggregateCollision {
+fn collision(
+    a: Vec<Vector3<f64>>,
+    b: Vec<Vector3<f64>>,
+    v: f64,
+    impact: f64,
+) -> AggregateCollision {
     let material = Material::SILICA;
     AggregateCollision {
         material,
@@ -83,12 +88,22 @@ fn bodies_whose_paths_do_not_cross_miss_and_have_no_restitution() {
     let res = aggregate_collision::run(&c).unwrap();
     assert_eq!(res.outcome, "miss");
     assert_eq!(res.stopped_by, "miss");
-    assert!(res.e.is_nan() && res.e_v.is_nan(), "e = {}, e_v = {}", res.e, res.e_v);
+    assert!(
+        res.e.is_nan() && res.e_v.is_nan(),
+        "e = {}, e_v = {}",
+        res.e,
+        res.e_v
+    );
     assert_eq!(res.fragment_sizes, vec![2, 2]);
-    // the same bodies head-on do touch and stick (v below the sticking speed)
+    assert_eq!((res.inter_body_made, res.inter_body_peak), (0, 0));
+    assert_eq!(res.contact_duration, 0.0);
+    // the same bodies head-on touch through one pair of monomers
     let c = collision(dumbbell(), dumbbell(), 0.1, 0.0);
     let res = aggregate_collision::run(&c).unwrap();
     assert_ne!(res.outcome, "miss");
+    assert_eq!(res.inter_body_peak, 1, "{res:?}");
+    assert!(res.inter_body_made >= 1 && res.inter_body_broken <= res.inter_body_made);
+    assert!(res.contact_duration > 0.0 && res.contact_duration <= res.time);
 }
 
 #[test]
@@ -132,13 +147,22 @@ fn an_aggregate_file_cut_inside_its_last_number_is_refused() {
                 let last = t.rfind('\n').unwrap();
                 let cols: Vec<&str> = t[last + 1..].split_whitespace().collect();
                 let z = &cols[3][..cols[3].rfind('e').unwrap()];
-                format!("{}\n{} {} {} {z} {}\n", &t[..last], cols[0], cols[1], cols[2], cols[4])
+                format!(
+                    "{}\n{} {} {} {z} {}\n",
+                    &t[..last],
+                    cols[0],
+                    cols[1],
+                    cols[2],
+                    cols[4]
+                )
             }
         };
         let bad = write(dir.path(), "cut.txt", &cut);
         let e = aggregate_io::load(&bad).unwrap_err().to_string();
         assert!(
-            e.contains("cut.txt") && e.contains("monomer 100 of 100") && e.contains("not connected"),
+            e.contains("cut.txt")
+                && e.contains("monomer 100 of 100")
+                && e.contains("not connected"),
             "{format:?}: {e}"
         );
         assert!(e.contains("valid:"), "{e}");
@@ -165,24 +189,48 @@ fn collide_refuses_flags_of_the_other_mode() {
     let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
     let agg = ["collide", "--projectile", a, "--target", b];
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["collide", "--dump", "x.xyz"], "--dump applies to aggregate"),
-        (vec!["collide", "--channels", "c.csv"], "--channels applies to aggregate"),
-        (vec!["collide", "--time-cap", "1e-6"], "--time-cap applies to aggregate"),
-        (vec!["collide", "--orientation-seed", "3"], "--orientation-seed applies"),
-        (vec!["collide", "--threads", "2"], "--threads applies to aggregate"),
+        (
+            vec!["collide", "--dump", "x.xyz"],
+            "--dump applies to aggregate",
+        ),
+        (
+            vec!["collide", "--channels", "c.csv"],
+            "--channels applies to aggregate",
+        ),
+        (
+            vec!["collide", "--time-cap", "1e-6"],
+            "--time-cap applies to aggregate",
+        ),
+        (
+            vec!["collide", "--orientation-seed", "3"],
+            "--orientation-seed applies",
+        ),
+        (
+            vec!["collide", "--threads", "2"],
+            "--threads applies to aggregate",
+        ),
         (
             vec!["collide", "--normal", "hertz", "--detach", "force"],
             "--detach applies to the JKR",
         ),
         (vec!["collide", "--gap=-1e-9"], "--gap -1e-9"),
-        ([&agg[..], &["--stick-periods", "5"]].concat(), "--stick-periods applies to monomer"),
-        ([&agg[..], &["--dump-every", "10"]].concat(), "--dump-every needs --dump"),
+        (
+            [&agg[..], &["--stick-periods", "5"]].concat(),
+            "--stick-periods applies to monomer",
+        ),
+        (
+            [&agg[..], &["--dump-every", "10"]].concat(),
+            "--dump-every needs --dump",
+        ),
         (
             [&agg[..], &["--dump", "d.xyz", "--dump-every", "0"]].concat(),
             "--dump-every 0",
         ),
         ([&agg[..], &["--threads", "0"]].concat(), "1 <= threads <="),
-        ([&agg[..], &["--threads", "100000"]].concat(), "1 <= threads <="),
+        (
+            [&agg[..], &["--threads", "100000"]].concat(),
+            "1 <= threads <=",
+        ),
         (
             [&agg[..], &["--impact-parameter", "0.1"]].concat(),
             "beyond the bodies' extent",
@@ -219,7 +267,11 @@ fn aggregate_collide_threads_and_gap_are_honoured() {
         ];
         args.extend_from_slice(extra);
         let out = dustmd(&args);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v.as_object_mut().unwrap().remove("wall_time_s");
         v

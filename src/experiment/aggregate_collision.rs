@@ -86,6 +86,13 @@ pub struct AggregateCollisionResult {
     pub wall_time_s: f64,
     /// Largest tensile normal force on any contact during the run (N).
     pub max_tensile_force: f64,
+    /// Contacts between the two bodies made and broken during the run, the most alive at once,
+    /// and the time from the first made to the last broken (or to the end while any is alive,
+    /// s).
+    pub inter_body_made: u64,
+    pub inter_body_broken: u64,
+    pub inter_body_peak: usize,
+    pub contact_duration: f64,
     /// Verlet skin of the neighbour list (m) and how often the list was built.
     pub skin: f64,
     pub neighbor_builds: u64,
@@ -130,7 +137,10 @@ fn outer_radius(xs: &[Vector3<f64>], r: f64) -> f64 {
 /// the collision is a miss. O(N) through a grid of `b` in the (y, z) plane.
 pub fn paths_cross(a: &[Vector3<f64>], b: &[Vector3<f64>], b_y: f64, r: f64) -> bool {
     let touch = 2.0 * r;
-    let flat: Vec<Vector3<f64>> = b.iter().map(|y| Vector3::new(0.0, y.y + b_y, y.z)).collect();
+    let flat: Vec<Vector3<f64>> = b
+        .iter()
+        .map(|y| Vector3::new(0.0, y.y + b_y, y.z))
+        .collect();
     let grid = crate::aggregate::grid::Grid::from_points(touch, &flat);
     a.iter().any(|x| {
         let p = Vector3::new(0.0, x.y, x.z);
@@ -220,11 +230,111 @@ pub fn labels(sim: &Simulation) -> Vec<usize> {
     )
 }
 
-/// Whether a live contact joins a monomer of body 0 to one of body 1.
-fn inter_body_contact(sim: &Simulation) -> bool {
-    let c = &sim.contacts;
-    let body = &sim.system.particles.body;
-    (0..c.len()).any(|k| c.active[k] && body[c.i()[k] as usize] != body[c.j()[k] as usize])
+/// Contacts between the two bodies (a monomer of the projectile with one of the target) over
+/// a run: made, broken, the peak number alive at once, and when the first was made and the
+/// last broken. The candidate pairs are the neighbour-list pairs across the bodies, found again
+/// when the list is rebuilt; the live ones are compared only at steps where a contact changed.
+#[derive(Debug, Clone, Default)]
+pub struct Interface {
+    generation: Option<u64>,
+    candidates: Vec<u32>,
+    /// Live inter-body pairs (i, j), sorted; `scratch` is the next step's (capacity reused).
+    live: Vec<(u32, u32)>,
+    scratch: Vec<(u32, u32)>,
+    /// Inter-body contacts made / broken so far.
+    pub made: u64,
+    pub broken: u64,
+    /// Most inter-body contacts alive at once.
+    pub peak: usize,
+    /// Time of the first inter-body contact and of the last break (s).
+    pub first_made: Option<f64>,
+    pub last_broken: Option<f64>,
+}
+
+impl Interface {
+    /// Bring up to date after a step of `sim` (cheap unless a contact changed or the list was
+    /// rebuilt).
+    pub fn observe(&mut self, sim: &Simulation) {
+        let c = &sim.contacts;
+        let rebuilt = self.generation != Some(c.generation());
+        if !rebuilt && sim.last.made == 0 && sim.last.broken == 0 {
+            return;
+        }
+        let body = &sim.system.particles.body;
+        if rebuilt {
+            self.generation = Some(c.generation());
+            self.candidates.clear();
+            self.candidates.extend(
+                (0..c.len() as u32).filter(|&k| {
+                    body[c.i()[k as usize] as usize] != body[c.j()[k as usize] as usize]
+                }),
+            );
+        }
+        self.scratch.clear();
+        for &k in &self.candidates {
+            if c.active[k as usize] {
+                self.scratch.push((c.i()[k as usize], c.j()[k as usize]));
+            }
+        }
+        self.scratch.sort_unstable();
+        let (made, broken) = sorted_differences(&self.scratch, &self.live);
+        if made > 0 && self.first_made.is_none() {
+            self.first_made = Some(sim.time);
+        }
+        if broken > 0 {
+            self.last_broken = Some(sim.time);
+        }
+        self.made += made;
+        self.broken += broken;
+        std::mem::swap(&mut self.live, &mut self.scratch);
+        self.peak = self.peak.max(self.live.len());
+    }
+
+    /// Whether the bodies have touched.
+    pub fn touched(&self) -> bool {
+        self.first_made.is_some()
+    }
+
+    /// Inter-body contacts alive now.
+    pub fn alive(&self) -> usize {
+        self.live.len()
+    }
+
+    /// Time from the first inter-body contact to the last break, or to `end` while some are
+    /// still alive (s); 0 if they never touched.
+    pub fn duration(&self, end: f64) -> f64 {
+        match (self.first_made, self.live.is_empty(), self.last_broken) {
+            (None, _, _) => 0.0,
+            (Some(t0), false, _) => end - t0,
+            (Some(t0), true, Some(t1)) => t1 - t0,
+            (Some(_), true, None) => 0.0,
+        }
+    }
+}
+
+/// Elements of `new` not in `old`, and of `old` not in `new` (both sorted, no repeats).
+fn sorted_differences(new: &[(u32, u32)], old: &[(u32, u32)]) -> (u64, u64) {
+    let (mut a, mut b, mut only_new, mut only_old) = (0, 0, 0, 0);
+    while a < new.len() && b < old.len() {
+        match new[a].cmp(&old[b]) {
+            std::cmp::Ordering::Less => {
+                only_new += 1;
+                a += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                only_old += 1;
+                b += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                a += 1;
+                b += 1;
+            }
+        }
+    }
+    (
+        only_new + (new.len() - a) as u64,
+        only_old + (old.len() - b) as u64,
+    )
 }
 
 /// Whether the centres of mass of the projectile (the first `n_a` monomers) and the target
@@ -319,7 +429,7 @@ pub fn run_observed(
     let check = 10u64;
     let mut apart_for = 0u64;
     let mut last_change = 0u64;
-    let mut touched = false;
+    let mut interface = Interface::default();
     let mut stopped_by = if miss { "miss" } else { "time_cap" };
     let mut channels = vec![];
     let record = |sim: &Simulation, channels: &mut Vec<ChannelSample>| {
@@ -342,10 +452,9 @@ pub fn run_observed(
         max_tension = max_tension.max(sim.last.max_tension);
         if sim.last.made > 0 || sim.last.broken > 0 {
             last_change = sim.step;
-            if sim.last.made > 0 && !touched {
-                touched = inter_body_contact(&sim);
-            }
         }
+        interface.observe(&sim);
+        let touched = interface.touched();
         if sim.step % PROGRESS_EVERY == 0 {
             progress(&Progress {
                 step: sim.step,
@@ -461,6 +570,10 @@ pub fn run_observed(
         channels,
         wall_time_s: start.elapsed().as_secs_f64(),
         max_tensile_force: max_tension.max(0.0),
+        inter_body_made: interface.made,
+        inter_body_broken: interface.broken,
+        inter_body_peak: interface.peak,
+        contact_duration: interface.duration(sim.time),
         skin: sim.neighbors.skin,
         neighbor_builds: sim.neighbors.builds,
     })

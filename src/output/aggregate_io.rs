@@ -138,27 +138,25 @@ pub fn save(agg: &Aggregate, path: &Path, format: Format) -> Result<(), Aggregat
 }
 
 /// Read an aggregate file; the format is recognised from its first line (`dustmd-aggregate`
-/// → own format, a count → extended XYZ).
+/// → own format, a count → extended XYZ). The monomers must form one body
+/// ([`check_geometry`]).
 pub fn load(path: &Path) -> Result<Aggregate, AggregateError> {
     let text = std::fs::read_to_string(path).map_err(|e| AggregateError::Io {
         path: path.to_path_buf(),
         source: e,
     })?;
-    parse(&text, path)
+    let agg = parse(&text, path)?;
+    check_geometry(&agg, path)?;
+    Ok(agg)
 }
 
-/// Parse aggregate text (either format) and check its geometry ([`check_geometry`]); `path`
-/// names it in messages.
+/// Parse aggregate text (either format); `path` names it in messages.
 pub fn parse(text: &str, path: &Path) -> Result<Aggregate, AggregateError> {
     let first = text.lines().next().unwrap_or("").trim();
     if first.split_whitespace().next() == Some(MAGIC) {
-        let agg = parse_native(text, path)?;
-        check_geometry(&agg, path)?;
-        Ok(agg)
+        parse_native(text, path)
     } else if first.parse::<usize>().is_ok() {
-        let agg = parse_extended_xyz(text, path)?;
-        check_geometry(&agg, path)?;
-        Ok(agg)
+        parse_extended_xyz(text, path)
     } else {
         Err(err(
             path,
