@@ -235,7 +235,9 @@ fn crosscheck_cli_table_json_and_exit_codes() {
     assert!(stdout.contains("worst vs code") && stdout.contains("0 failed (recorded)"));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let checks = v.as_array().unwrap();
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["source"], "recorded");
+    let checks = v["checks"].as_array().unwrap();
     assert!(!checks.is_empty());
     for c in checks {
         for k in [

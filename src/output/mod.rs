@@ -40,13 +40,44 @@ pub fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<()> {
     write_atomic(path, &bytes)
 }
 
-/// Serialize a value to pretty JSON and write atomically.
-pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
-    let mut s = serde_json::to_string_pretty(value).map_err(|e| Error::Output {
+/// Version of the JSON outputs' layout (names, units, nesting); raised when a key changes
+/// meaning or goes away. Every JSON document dustmd writes starts with it and the
+/// `dustmd_version` that wrote it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// A JSON object with `schema_version` and `dustmd_version` in front of `body`'s own keys
+/// (`body` must serialize as a map or struct).
+#[derive(Debug, serde::Serialize)]
+pub struct Versioned<'a, T: ?Sized> {
+    pub schema_version: u32,
+    pub dustmd_version: &'static str,
+    #[serde(flatten)]
+    pub body: &'a T,
+}
+
+/// Wrap `body` with the schema and program versions.
+pub fn versioned<T: serde::Serialize + ?Sized>(body: &T) -> Versioned<'_, T> {
+    Versioned {
+        schema_version: SCHEMA_VERSION,
+        dustmd_version: env!("CARGO_PKG_VERSION"),
+        body,
+    }
+}
+
+/// Pretty JSON text of `body` with the versions in front ([`versioned`]), newline-terminated.
+pub fn json_text<T: serde::Serialize + ?Sized>(body: &T) -> std::result::Result<String, serde_json::Error> {
+    let mut s = serde_json::to_string_pretty(&versioned(body))?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// Serialize a value (a struct or map) to pretty JSON with the versions in front
+/// ([`json_text`]) and write atomically.
+pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    let s = json_text(value).map_err(|e| Error::Output {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    s.push('\n');
     write_atomic(path, s.as_bytes())
 }
 
@@ -58,9 +89,17 @@ mod tests {
     fn atomic_write_replaces_and_leaves_no_temp() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("x.json");
-        write_json(&p, &vec![1, 2, 3]).unwrap();
-        write_json(&p, &vec![4]).unwrap();
-        assert_eq!(std::fs::read_to_string(&p).unwrap().trim(), "[\n  4\n]");
+        #[derive(serde::Serialize)]
+        struct Row {
+            x: u32,
+        }
+        write_json(&p, &Row { x: 1 }).unwrap();
+        write_json(&p, &Row { x: 4 }).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        assert_eq!(v["x"], 4);
+        assert_eq!(v["schema_version"], SCHEMA_VERSION);
+        assert_eq!(v["dustmd_version"], env!("CARGO_PKG_VERSION"));
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
     }
 }

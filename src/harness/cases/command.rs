@@ -102,7 +102,19 @@ pub fn crosscheck(
         }
     );
     if let Some(path) = json {
-        let text = serde_json::to_string_pretty(&checks)
+        #[derive(serde::Serialize)]
+        struct Checks<'a> {
+            source: &'static str,
+            checks: &'a [Check],
+        }
+        let body = Checks {
+            source: match source {
+                Source::Live => "live",
+                Source::Recorded => "recorded",
+            },
+            checks: &checks,
+        };
+        let text = crate::output::json_text(&body)
             .map_err(|e| HarnessError::option("json", e.to_string(), "serialisable checks"))?;
         crate::output::write_atomic(path, text.as_bytes())?;
     }
