@@ -23,7 +23,7 @@ impl Dump {
             _ => Path::new("."),
         };
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+        let tmp = super::temp_file_in(dir)?;
         Ok(Dump {
             path: path.to_path_buf(),
             file: BufWriter::new(tmp),
