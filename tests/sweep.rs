@@ -138,3 +138,311 @@ fn resume_after_a_killed_sweep_gives_the_same_csv() {
     // nothing duplicated in the log either
     assert_eq!(read(&log).lines().count(), 13);
 }
+
+/// One sample, one orientation, three speeds of 12-monomer aggregates: a few tenths of a second.
+const TINY: &str = r#"version = 1
+preset = "seizinger_silicate"
+[aggregate]
+generator = "lattice"
+monomers = 12
+filling = 0.55
+samples = 1
+seed = 5
+[collision]
+velocities = [0.05, 0.2, 0.5]
+orientations = 1
+dt = 2e-10
+time_cap = 3e-6
+settle_time = 1e-6
+record_every = 100
+"#;
+
+fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Every file under `dir` (relative path → contents), to show that a failed command left it as
+/// it was.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The tiny spec written to `d/tiny.toml` and its full sweep in `d/full` (one job: canonical
+/// log order).
+fn tiny_full(d: &Path) -> (String, PathBuf) {
+    let spec = d.join("tiny.toml");
+    std::fs::write(&spec, TINY).unwrap();
+    let full = d.join("full");
+    let o = dustmd(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (spec.to_str().unwrap().to_string(), full)
+}
+
+#[test]
+fn resume_recovers_an_empty_a_header_cut_and_a_row_cut_log() {
+    let d = tempfile::tempdir().unwrap();
+    let (spec, full) = tiny_full(d.path());
+    let log = read(&full.join("runs.log.csv"));
+    assert_eq!(log.lines().count(), 4);
+    let cases = [
+        ("empty", String::new()),
+        ("header cut", log[..15].to_string()),
+        ("last row cut", log[..log.len() - 20].to_string()),
+        // what earlier builds left after resuming an empty log: rows without a header
+        (
+            "rows without header",
+            log.split_once('\n').unwrap().1.to_string(),
+        ),
+    ];
+    for (k, (what, text)) in cases.iter().enumerate() {
+        let part = d.path().join(format!("part{k}"));
+        std::fs::create_dir(&part).unwrap();
+        std::fs::write(part.join("spec.toml"), TINY).unwrap();
+        std::fs::write(part.join("runs.log.csv"), text).unwrap();
+        let args = [
+            "sweep",
+            &spec,
+            "--out",
+            part.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ];
+        let mut resume = args.to_vec();
+        resume.push("--resume");
+        let o = dustmd(&resume);
+        assert!(o.status.success(), "{what}: {}", stderr(&o));
+        // header, each run once, nothing invented: the log of the uninterrupted sweep
+        assert_eq!(read(&part.join("runs.log.csv")), log, "{what}: log");
+        assert_eq!(
+            read(&part.join("runs.csv")),
+            read(&full.join("runs.csv")),
+            "{what}: runs.csv"
+        );
+        // and the recovered directory resumes again (no "missing field `key`")
+        let o = dustmd(&resume);
+        assert!(o.status.success(), "{what}, second resume: {}", stderr(&o));
+        assert_eq!(
+            read(&part.join("runs.log.csv")),
+            log,
+            "{what}: log after 2nd"
+        );
+    }
+}
+
+#[test]
+fn resume_without_the_spec_copy_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let (_, full) = tiny_full(d.path());
+    std::fs::remove_file(full.join("spec.toml")).unwrap();
+    let before = snapshot(&full);
+    let other = d.path().join("other.toml");
+    std::fs::write(&other, TINY.replace("0.2, 0.5]", "0.3, 0.7]")).unwrap();
+    let o = dustmd(&[
+        "sweep",
+        other.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(!o.status.success(), "a different spec was accepted");
+    let e = stderr(&o);
+    assert!(
+        e.contains("spec.toml does not") && e.contains("copy the spec file"),
+        "{e}"
+    );
+    assert_eq!(snapshot(&full), before, "the refused resume wrote to --out");
+}
+
+#[test]
+fn resume_refuses_logged_runs_outside_the_spec_or_shard() {
+    let d = tempfile::tempdir().unwrap();
+    let (spec, full) = tiny_full(d.path());
+    let log = read(&full.join("runs.log.csv"));
+    let row = log.lines().nth(1).unwrap();
+    let foreign = row.replacen("s0-o0-v0,0", "s5-o0-v0,5", 1);
+    for (what, extra, needle) in [
+        (
+            "foreign key",
+            foreign.as_str(),
+            "line 5: run `s5-o0-v0` is not in the spec",
+        ),
+        ("duplicate", row, "line 5: run `s0-o0-v0` is logged twice"),
+    ] {
+        let part = d.path().join(what.replace(' ', "_"));
+        std::fs::create_dir(&part).unwrap();
+        std::fs::write(part.join("spec.toml"), TINY).unwrap();
+        std::fs::write(part.join("runs.log.csv"), format!("{log}{extra}\n")).unwrap();
+        let before = snapshot(&part);
+        let o = dustmd(&["sweep", &spec, "--out", part.to_str().unwrap(), "--resume"]);
+        assert!(!o.status.success(), "{what} accepted");
+        assert!(stderr(&o).contains(needle), "{what}: {}", stderr(&o));
+        assert_eq!(snapshot(&part), before, "{what}: --out changed");
+    }
+    // a shard's log resumed as another shard
+    let sh = d.path().join("shard");
+    let o = dustmd(&[
+        "sweep",
+        &spec,
+        "--out",
+        sh.to_str().unwrap(),
+        "--shard",
+        "0/2",
+        "--jobs",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = dustmd(&[
+        "sweep",
+        &spec,
+        "--out",
+        sh.to_str().unwrap(),
+        "--shard",
+        "1/2",
+        "--resume",
+    ]);
+    assert!(!o.status.success(), "shard 0/2 resumed as 1/2");
+    assert!(
+        stderr(&o).contains("line 2: run `s0-o0-v0` belongs to shard 0/2"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn merge_checks_the_keys_and_leaves_nothing_when_it_fails() {
+    let d = tempfile::tempdir().unwrap();
+    let (spec, full) = tiny_full(d.path());
+    let shard = |i: usize| {
+        let sh = d.path().join(format!("shard{i}"));
+        let o = dustmd(&[
+            "sweep",
+            &spec,
+            "--out",
+            sh.to_str().unwrap(),
+            "--shard",
+            &format!("{i}/2"),
+            "--jobs",
+            "1",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        sh.to_str().unwrap().to_string()
+    };
+    let (s0, s1) = (shard(0), shard(1));
+    // shard 1 (run s0-o0-v1) with its row renamed to a run the spec does not have: the count of
+    // keys is still 3
+    let s1x = d.path().join("shard1x");
+    std::fs::create_dir(&s1x).unwrap();
+    std::fs::write(s1x.join("spec.toml"), TINY).unwrap();
+    let log1 = read(&Path::new(&s1).join("runs.log.csv"));
+    std::fs::write(
+        s1x.join("runs.log.csv"),
+        log1.replacen("s0-o0-v1,0,0,1", "s0-o0-v7,0,0,7", 1),
+    )
+    .unwrap();
+    let s1x = s1x.to_str().unwrap().to_string();
+    let kept = d.path().join("kept");
+    std::fs::create_dir(&kept).unwrap();
+    std::fs::write(kept.join("notes.txt"), "mine").unwrap();
+    let cases: [(&str, Vec<&str>, &str); 3] = [
+        (
+            "duplicate",
+            vec![&s0, &s0, &s1],
+            "line 2: run `s0-o0-v0` is also logged on line 2 of",
+        ),
+        (
+            "incomplete",
+            vec![&s0],
+            "the shards hold 2 of the 3 runs; missing: s0-o0-v1",
+        ),
+        (
+            "foreign key",
+            vec![&s0, &s1x],
+            "line 2: run `s0-o0-v7` is not in the spec",
+        ),
+    ];
+    for (what, dirs, needle) in &cases {
+        for out in [d.path().join("merged"), kept.clone()] {
+            let before = out.exists().then(|| snapshot(&out));
+            let mut args = vec!["sweep", "merge"];
+            args.extend(dirs.iter().copied());
+            args.extend(["--out", out.to_str().unwrap()]);
+            let o = dustmd(&args);
+            assert!(!o.status.success(), "{what} merged");
+            assert!(stderr(&o).contains(needle), "{what}: {}", stderr(&o));
+            match before {
+                None => assert!(!out.exists(), "{what}: {} created", out.display()),
+                Some(b) => assert_eq!(snapshot(&out), b, "{what}: {} changed", out.display()),
+            }
+        }
+    }
+    let merged = d.path().join("merged");
+    let o = dustmd(&[
+        "sweep",
+        "merge",
+        &s0,
+        &s1,
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read(&merged.join("runs.csv")), read(&full.join("runs.csv")));
+}
+
+#[test]
+fn a_bad_spec_or_jobs_0_is_refused_before_out_is_created() {
+    let d = tempfile::tempdir().unwrap();
+    let bad = d.path().join("bad.toml");
+    // parses, but no run can start: dt far above the stability limit
+    std::fs::write(&bad, TINY.replace("dt = 2e-10", "dt = 1e-6")).unwrap();
+    let out = d.path().join("fresh");
+    let o = dustmd(&[
+        "sweep",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success(), "an unstable dt was accepted");
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml") && e.contains("choose dt <="), "{e}");
+    assert!(!out.exists(), "a refused spec created --out");
+    let good = d.path().join("tiny.toml");
+    std::fs::write(&good, TINY).unwrap();
+    let o = dustmd(&[
+        "sweep",
+        good.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "0",
+    ]);
+    assert!(!o.status.success(), "--jobs 0 was accepted");
+    assert!(
+        stderr(&o).contains("`--jobs`") && stderr(&o).contains(">= 1"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists(), "--jobs 0 created --out");
+}

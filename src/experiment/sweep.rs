@@ -2,8 +2,11 @@
 //!
 //! Every run is keyed by (sample, orientation, velocity index) and independent, so a sweep can
 //! be resumed (`--resume`: rows already in the log are skipped; a row is appended with one write
-//! and an fsync, and a torn last line from a killed process is dropped), sharded
-//! (`--shard I/N` runs every run whose canonical index ≡ I mod N) and merged (`sweep merge`).
+//! and an fsync, and a torn last line from a killed process is dropped; a log without a complete
+//! header holds no run), sharded (`--shard I/N` runs every run whose canonical index ≡ I mod N)
+//! and merged (`sweep merge`). Resume and merge check every logged row against the spec (its run
+//! exists, once, in this shard) and refuse, naming the log line, rather than drop or invent a run;
+//! nothing is written to the output directory before every check has passed.
 //! The final `runs.csv` is always written in canonical order, so a merged sharded sweep is
 //! byte-identical to an unsharded one.
 
@@ -17,6 +20,7 @@ use crate::material::Material;
 use crate::output::svg::{Plot, Series, Style, COLORS};
 use crate::output::{write_atomic, write_csv, write_json};
 use crate::scene::{join, material_and_model_of, Ctx};
+use crate::simulation::{RunOptions, Simulation};
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -80,7 +84,7 @@ impl RunKey {
 }
 
 /// One row of runs.csv.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct RunRow {
     pub key: String,
     pub sample: usize,
@@ -374,6 +378,85 @@ impl SweepSpec {
         aggregate::generate(&spec).map_err(Error::from)
     }
 
+    /// The canonical index of a run (its position in [`SweepSpec::runs`]).
+    pub fn index(&self, key: &RunKey) -> usize {
+        (key.sample * self.orientations + key.orientation) * self.velocities.len() + key.velocity
+    }
+
+    /// Check that the spec's runs can start, before anything is written: the aggregates of every
+    /// sample generate, and at every velocity the collision of sample 0 (orientation 0) builds
+    /// and passes the start checks of [`Simulation::new`] (stable time step, no overlap).
+    /// Errors name the spec file and the run.
+    pub fn check(&self) -> Result<()> {
+        let at = |what: String, e: Error| Error::SceneParse {
+            file: self.source.clone(),
+            message: format!("{what} cannot start: {e}"),
+        };
+        for k in 0..self.aggregates.samples {
+            let s = self.aggregates.seed + 2 * k as u64;
+            for seed in [s, s + 1] {
+                self.aggregate(seed)
+                    .map_err(|e| at(format!("sample {k} (aggregate seed {seed})"), e))?;
+            }
+        }
+        let first = RunKey {
+            sample: 0,
+            orientation: 0,
+            velocity: 0,
+        };
+        let base = self.collision(&first, false)?;
+        for (velocity, &v) in self.velocities.iter().enumerate() {
+            let key = RunKey { velocity, ..first };
+            let what = || format!("run {} (v = {v} m/s)", key.name());
+            let c = AggregateCollision {
+                velocity: v,
+                ..base.clone()
+            };
+            let sys = aggregate_collision::build(&c).map_err(|e| at(what(), e))?;
+            let opts = RunOptions {
+                dt: c.dt,
+                skin: None,
+                parallel: false,
+            };
+            Simulation::new(sys, opts).map_err(|e| at(what(), e))?;
+        }
+        Ok(())
+    }
+
+    /// Where a logged row belongs: its canonical index, or why it belongs to no run of this spec.
+    fn locate(&self, row: &RunRow) -> std::result::Result<usize, String> {
+        let key = RunKey {
+            sample: row.sample,
+            orientation: row.orientation,
+            velocity: row.velocity_index,
+        };
+        if row.key != key.name() {
+            return Err(format!(
+                "key `{}` does not match its sample, orientation and velocity_index columns ({})",
+                row.key,
+                key.name()
+            ));
+        }
+        let nv = self.velocities.len();
+        if key.sample >= self.aggregates.samples
+            || key.orientation >= self.orientations
+            || key.velocity >= nv
+        {
+            return Err(format!(
+                "run `{}` is not in the spec (valid: sample < {}, orientation < {}, velocity index < {nv})",
+                row.key, self.aggregates.samples, self.orientations
+            ));
+        }
+        let v = self.velocities[key.velocity];
+        if row.velocity.to_bits() != v.to_bits() {
+            return Err(format!(
+                "run `{}` was made at {} m/s, but velocity {} of the spec is {v} m/s",
+                row.key, row.velocity, key.velocity
+            ));
+        }
+        Ok(self.index(&key))
+    }
+
     /// Build the collision of one run (generates the sample's aggregates).
     pub fn collision(&self, key: &RunKey, parallel: bool) -> Result<AggregateCollision> {
         let s = self.aggregates.seed + 2 * key.sample as u64;
@@ -421,26 +504,129 @@ pub struct SweepOptions {
 
 const LOG: &str = "runs.log.csv";
 
-fn read_log(path: &Path) -> Result<Vec<RunRow>> {
+/// The header line of runs.log.csv, newline included, exactly as the CSV writer emits it.
+fn log_header() -> Vec<u8> {
+    // serde exposes the field names only through a serialised row
+    let mut w = csv::Writer::from_writer(vec![]);
+    w.serialize(RunRow::default())
+        .expect("a RunRow serialises to CSV");
+    let bytes = w.into_inner().expect("an in-memory CSV writer flushes");
+    let end = bytes.iter().position(|&b| b == b'\n').map_or(0, |k| k + 1);
+    bytes[..end].to_vec()
+}
+
+/// The rows of a sweep log, each with its line number (the header is line 1).
+///
+/// A torn last line (process killed mid-write) is dropped. A log without a complete header line
+/// (0 bytes, or cut inside the header) holds no run: the header is only ever written together with
+/// the first row, or alone by the atomic rewrite of [`run`]. Rows without a header line above
+/// them (as earlier builds appended to such a log) are read as rows. A line that is not
+/// a row is an error naming the line.
+fn read_log(path: &Path) -> Result<Vec<(u64, RunRow)>> {
     if !path.exists() {
         return Ok(vec![]);
     }
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    // drop a torn last line (process killed mid-write)
     let complete = match text.rfind('\n') {
         Some(k) => &text[..=k],
         None => "",
     };
-    let mut rd = csv::Reader::from_reader(complete.as_bytes());
+    if complete.is_empty() {
+        return Ok(vec![]);
+    }
+    let bad = |message: String| Error::Output {
+        path: path.to_path_buf(),
+        message,
+    };
+    let header = log_header();
+    let headed = complete.as_bytes().starts_with(&header);
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(headed)
+        .from_reader(complete.as_bytes());
+    let names = csv::ReaderBuilder::new()
+        .from_reader(header.as_slice())
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .clone();
     let mut rows = vec![];
-    for (k, r) in rd.deserialize().enumerate() {
-        let row: RunRow = r.map_err(|e| Error::Output {
-            path: path.to_path_buf(),
-            message: format!("row {}: {e}", k + 1),
+    for r in rd.records() {
+        let r = r.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            bad(format!(
+                "line {line}: {e}; remove the line to run that run again"
+            ))
         })?;
+        let line = r.position().map_or(0, |p| p.line());
+        let row: RunRow = r.deserialize(Some(&names)).map_err(|e| {
+            bad(match line {
+                1 => format!(
+                    "line 1 is neither the header of a sweep log (`{}`) nor a run ({e}); move the file away to start the sweep afresh",
+                    String::from_utf8_lossy(&header).trim_end()
+                ),
+                _ => format!("line {line}: {e}; remove the line to run that run again"),
+            })
+        })?;
+        rows.push((line, row));
+    }
+    Ok(rows)
+}
+
+/// The runs of a log checked against the spec (and the shard being resumed): every row names a
+/// run of the spec (key consistent with its columns, velocity as in the spec), of this shard, and
+/// no run is logged twice. Errors name the log, the line and the key.
+fn check_log(
+    spec: &SweepSpec,
+    path: &Path,
+    logged: Vec<(u64, RunRow)>,
+    shard: Option<(usize, usize)>,
+) -> Result<Vec<RunRow>> {
+    let mut seen: BTreeMap<String, u64> = BTreeMap::new();
+    let mut rows = vec![];
+    for (line, row) in logged {
+        let bad = |message: String| Error::Output {
+            path: path.to_path_buf(),
+            message: format!("line {line}: {message}"),
+        };
+        let index = spec.locate(&row).map_err(|m| {
+            bad(format!(
+                "{m}; resume with the spec that wrote this log, or remove the line"
+            ))
+        })?;
+        if let Some((i, n)) = shard {
+            if index % n != i {
+                return Err(bad(format!(
+                    "run `{}` belongs to shard {}/{n}, not to this --shard {i}/{n}; resume with the --shard of the interrupted sweep",
+                    row.key,
+                    index % n
+                )));
+            }
+        }
+        if let Some(first) = seen.insert(row.key.clone(), line) {
+            return Err(bad(format!(
+                "run `{}` is logged twice (first on line {first}); remove one of the two lines",
+                row.key
+            )));
+        }
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// The log text of `rows`: header, then one line per row.
+fn log_bytes(path: &Path, rows: &[RunRow]) -> Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(log_header());
+    for r in rows {
+        w.serialize(r).map_err(|e| Error::Output {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    }
+    w.into_inner().map_err(|e| Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 fn append_row(path: &Path, row: &RunRow, header: bool) -> Result<()> {
@@ -495,13 +681,21 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
     }
 }
 
-fn progress(done: usize, total: usize, start: Instant, last: &str) {
-    let el = start.elapsed().as_secs_f64();
-    let eta = if done > 0 {
-        el / done as f64 * (total - done) as f64
+/// Estimated seconds left: the mean time of the runs finished by this invocation (`here`, in
+/// `elapsed` seconds) times the runs still to do. Runs taken over from the log by `--resume`
+/// took no time here, so they must not enter the mean.
+fn eta(elapsed: f64, here: usize, remaining: usize) -> f64 {
+    if here > 0 {
+        elapsed / here as f64 * remaining as f64
     } else {
         f64::NAN
-    };
+    }
+}
+
+/// Progress of a sweep: `done` of `total` runs, `here` of them finished by this invocation.
+fn progress(done: usize, here: usize, total: usize, start: Instant, last: &str) {
+    let el = start.elapsed().as_secs_f64();
+    let eta = eta(el, here, total - done);
     let mut err = std::io::stderr();
     if err.is_terminal() {
         let width = 30;
@@ -524,8 +718,29 @@ fn progress(done: usize, total: usize, start: Instant, last: &str) {
 }
 
 /// Run (or resume) a sweep into `out`. Returns the rows of this shard, canonical order.
+///
+/// Everything that can be checked is checked before anything is written to `out`: the options,
+/// the spec ([`SweepSpec::check`]), that an existing log is resumed with the spec that wrote it
+/// (a log without `spec.toml` next to it is refused) and that every logged row is a run of this
+/// spec and shard.
 pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunRow>> {
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    if opts.jobs == 0 {
+        return Err(Error::param(
+            "--jobs",
+            "0 concurrent runs",
+            "an integer >= 1",
+        ));
+    }
+    if let Some((i, n)) = opts.shard {
+        if n == 0 || i >= n {
+            return Err(Error::param(
+                "--shard",
+                format!("{i}/{n}"),
+                "I/N with N >= 1 and 0 <= I < N",
+            ));
+        }
+    }
+    spec.check()?;
     let log = out.join(LOG);
     if log.exists() && !opts.resume {
         return Err(Error::param(
@@ -535,7 +750,8 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
         ));
     }
     let spec_copy = out.join("spec.toml");
-    if spec_copy.exists() {
+    let have_spec = spec_copy.exists();
+    if have_spec {
         let old = std::fs::read_to_string(&spec_copy).map_err(|e| Error::io(&spec_copy, e))?;
         if old != spec.text {
             return Err(Error::param(
@@ -544,24 +760,31 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
                 "the same spec file as the interrupted sweep",
             ));
         }
-    } else {
+    } else if log.exists() {
+        // the spec is written before the first row, so this log's spec is unknown: its rows
+        // could be summarised under the wrong velocities
+        return Err(Error::param(
+            "--resume",
+            format!(
+                "{} exists but {} does not, so the logged runs cannot be matched to a spec",
+                log.display(),
+                spec_copy.display()
+            ),
+            format!(
+                "copy the spec file of the interrupted sweep to {} and resume, or choose an empty --out",
+                spec_copy.display()
+            ),
+        ));
+    }
+    let done = check_log(spec, &log, read_log(&log)?, opts.shard)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    if !have_spec {
         write_atomic(&spec_copy, spec.text.as_bytes())?;
     }
-    let done = read_log(&log)?;
-    // rewrite the log without a torn tail so that appends start on a fresh line
+    // rewrite the log (header and whole rows: no torn tail, no missing header) so that appends
+    // start on a fresh line of a complete file
     if log.exists() {
-        let mut w = csv::Writer::from_writer(vec![]);
-        for r in &done {
-            w.serialize(r).map_err(|e| Error::Output {
-                path: log.clone(),
-                message: e.to_string(),
-            })?;
-        }
-        let bytes = w.into_inner().map_err(|e| Error::Output {
-            path: log.clone(),
-            message: e.to_string(),
-        })?;
-        write_atomic(&log, &bytes)?;
+        write_atomic(&log, &log_bytes(&log, &done)?)?;
     }
     let done_keys: std::collections::HashSet<String> = done.iter().map(|r| r.key.clone()).collect();
     let mine: Vec<RunKey> = spec
@@ -577,7 +800,8 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
         .cloned()
         .collect();
     let total = mine.len();
-    let counter = Mutex::new((total - todo.len(), !log.exists()));
+    // (runs done, of which by this invocation, the log still needs its header)
+    let counter = Mutex::new((total - todo.len(), 0usize, !log.exists()));
     let start = Instant::now();
     let channels_dir = out.join("channels");
     std::fs::create_dir_all(&channels_dir).map_err(|e| Error::io(&channels_dir, e))?;
@@ -590,23 +814,25 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
         )?;
         let row = row_of(key, &r);
         let mut g = counter.lock().expect("progress lock");
-        append_row(&log, &row, g.1)?;
-        g.1 = false;
+        append_row(&log, &row, g.2)?;
+        g.2 = false;
         g.0 += 1;
+        g.1 += 1;
         progress(
             g.0,
+            g.1,
             total,
             start,
             &format!("{} {} e={:.3}", key.name(), row.outcome, row.e),
         );
         Ok(())
     };
-    let jobs = opts.jobs.max(1);
+    let jobs = opts.jobs;
     if jobs > 1 {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
-            .map_err(|e| Error::param("jobs", e.to_string(), ">= 1"))?;
+            .map_err(|e| Error::param("--jobs", e.to_string(), ">= 1"))?;
         pool.install(|| {
             use rayon::prelude::*;
             todo.par_iter().map(run_one).collect::<Result<Vec<()>>>()
@@ -616,7 +842,7 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
             run_one(k)?;
         }
     }
-    let all = read_log(&log)?;
+    let all = check_log(spec, &log, read_log(&log)?, opts.shard)?;
     finish(spec, out, all, opts.shard.is_none())
 }
 
@@ -850,6 +1076,11 @@ fn plot_channels(key: &str, samples: &[(f64, [f64; 6])]) -> Plot {
 }
 
 /// Merge shard directories into `out` (identical to an unsharded run of the same spec).
+///
+/// All shards are checked before anything is written (so a failed merge leaves `out` as it
+/// was): they hold one spec, every logged row is a run of it, no run is logged twice (within or
+/// across shards) and together they hold every run. `out`, if it exists, must not belong to a
+/// different sweep.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRow>> {
     let first = dirs.first().ok_or_else(|| {
         Error::param(
@@ -861,6 +1092,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRow>> {
     let spec_path = first.join("spec.toml");
     let spec = SweepSpec::from_file(&spec_path)?;
     let mut rows = vec![];
+    // run key → (log, line) of the row that holds it
+    let mut seen: BTreeMap<String, (PathBuf, u64)> = BTreeMap::new();
+    let mut channels = vec![];
     for d in dirs {
         let p = d.join("spec.toml");
         let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
@@ -875,33 +1109,78 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRow>> {
                 "shards of one sweep",
             ));
         }
-        rows.extend(read_log(&d.join(LOG))?);
-        let ch = d.join("channels");
-        if ch.is_dir() {
-            let dst = out.join("channels");
-            std::fs::create_dir_all(&dst).map_err(|e| Error::io(&dst, e))?;
-            for e in std::fs::read_dir(&ch)
-                .map_err(|e| Error::io(&ch, e))?
-                .flatten()
-            {
-                let bytes = std::fs::read(e.path()).map_err(|er| Error::io(e.path(), er))?;
-                write_atomic(&dst.join(e.file_name()), &bytes)?;
+        let log = d.join(LOG);
+        let logged = read_log(&log)?;
+        for (line, row) in logged {
+            let bad = |message: String| Error::Output {
+                path: log.clone(),
+                message: format!("line {line}: {message}"),
+            };
+            spec.locate(&row)
+                .map_err(|m| bad(format!("{m}; remove the line or the shard")))?;
+            if let Some((other, l)) = seen.get(&row.key) {
+                return Err(bad(format!(
+                    "run `{}` is also logged on line {l} of {}; give each shard once, and each run in one shard only",
+                    row.key,
+                    other.display()
+                )));
             }
+            seen.insert(row.key.clone(), (log.clone(), line));
+            let ch = d.join("channels").join(format!("{}.csv", row.key));
+            if ch.is_file() {
+                channels.push(ch);
+            }
+            rows.push(row);
         }
     }
-    let n_runs = spec.runs().len();
-    let mut keys: Vec<&str> = rows.iter().map(|r| r.key.as_str()).collect();
-    keys.sort();
-    keys.dedup();
-    if keys.len() != n_runs {
+    let runs = spec.runs();
+    let missing: Vec<String> = runs
+        .iter()
+        .map(RunKey::name)
+        .filter(|k| !seen.contains_key(k))
+        .collect();
+    if !missing.is_empty() {
+        let shown = missing
+            .iter()
+            .take(5)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        let more = if missing.len() > 5 {
+            format!(" and {} more", missing.len() - 5)
+        } else {
+            String::new()
+        };
         return Err(Error::param(
             "DIR",
-            format!("the shards hold {} of the {n_runs} runs", keys.len()),
+            format!(
+                "the shards hold {} of the {} runs; missing: {shown}{more}",
+                runs.len() - missing.len(),
+                runs.len()
+            ),
             "all shards, each finished",
         ));
     }
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    write_atomic(&out.join("spec.toml"), spec.text.as_bytes())?;
+    let out_spec = out.join("spec.toml");
+    if out_spec.exists() {
+        let old = std::fs::read_to_string(&out_spec).map_err(|e| Error::io(&out_spec, e))?;
+        if old != spec.text {
+            return Err(Error::param(
+                "--out",
+                format!("{} holds a sweep of a different spec", out.display()),
+                "an empty or new directory, or one of this sweep",
+            ));
+        }
+    }
+    // every check passed: write
+    let dst = out.join("channels");
+    std::fs::create_dir_all(&dst).map_err(|e| Error::io(&dst, e))?;
+    for ch in &channels {
+        let bytes = std::fs::read(ch).map_err(|e| Error::io(ch, e))?;
+        let name = ch.file_name().expect("a channels/<run>.csv path");
+        write_atomic(&dst.join(name), &bytes)?;
+    }
+    write_atomic(&out_spec, spec.text.as_bytes())?;
     finish(&spec, out, rows, true)
 }
 
@@ -933,3 +1212,25 @@ pub fn summary_table(summary: &[SummaryRow], fits: &[PowerLaw]) -> String {
 
 /// The channel samples type re-exported for callers.
 pub type Channels = Vec<ChannelSample>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eta_counts_only_the_runs_of_this_invocation() {
+        // resumed with 10 of 12 runs logged; the first run of this invocation took 5 s: one run
+        // is left, so 5 s remain (not 5 s / 11 runs)
+        assert_eq!(eta(5.0, 1, 1), 5.0);
+        assert_eq!(eta(8.0, 2, 3), 12.0);
+        assert!(eta(3.0, 0, 4).is_nan());
+    }
+
+    #[test]
+    fn log_header_is_the_csv_header_of_a_row() {
+        let h = String::from_utf8(log_header()).unwrap();
+        assert!(h.starts_with("key,sample,orientation,velocity_index,velocity,"));
+        assert!(h.ends_with(",energy_drift_fraction\n"));
+        assert_eq!(h.matches('\n').count(), 1);
+    }
+}
