@@ -41,7 +41,7 @@ pub enum FitCommand {
     /// Fit the Thornton–Ning yield velocity v_y to measured e(v) (textbook closed form,
     /// Thornton & Ning 1998); plots data, fit and the asymptote 1.185 (v/v_y)^(-1/4).
     ThorntonNing {
-        /// CSV with columns v (or velocity, m/s), e (or e_mean) and optionally sigma/e_err
+        /// CSV with columns v (or velocity, m/s), e_v (or e_v_mean; else e or e_mean) and optionally sigma/e_v_err
         /// (or e_err2, a 2σ error, halved) — a sweep's summary.csv works as it is.
         data: PathBuf,
         /// Directory for the plot tn_fit.svg.

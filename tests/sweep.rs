@@ -88,6 +88,33 @@ fn shard_and_merge_equal_the_single_run() {
         assert_eq!(read(&full.join(f)), read(&merged.join(f)), "{f} differs");
     }
     assert_eq!(read(&full.join("runs.csv")).lines().count(), 13);
+    // e_v is the primary observable: first restitution column, fitted, plotted first
+    let runs = read(&full.join("runs.csv"));
+    let head: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    let at = |c: &str| {
+        head.iter()
+            .position(|h| *h == c)
+            .unwrap_or_else(|| panic!("{c}"))
+    };
+    assert!(at("e_v") < at("e"));
+    for c in [
+        "inter_body_made",
+        "inter_body_broken",
+        "inter_body_peak",
+        "contact_duration",
+    ] {
+        at(c);
+    }
+    let summary = read(&full.join("summary.csv"));
+    let head = summary.lines().next().unwrap();
+    assert!(
+        head.contains("misses") && head.find("e_v_mean") < head.find("e_mean"),
+        "{head}"
+    );
+    let fits: serde_json::Value = serde_json::from_str(&read(&full.join("fits.json"))).unwrap();
+    assert_eq!(fits["observable"], "e_v");
+    assert_eq!(fits["schema_version"], 1);
+    assert!(read(&full.join("e_v.svg")).contains("e_v (translational)"));
 }
 
 #[test]

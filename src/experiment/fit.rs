@@ -215,8 +215,9 @@ pub fn thornton_ning(points: &[(f64, f64, f64)]) -> Option<ThorntonNingFit> {
     })
 }
 
-/// Read (v, e[, σ]) from a CSV with a header naming `v`/`velocity` and `e`/`e_mean` columns
-/// (and optionally `sigma`/`e_err`/`e_err2`, the latter halved); the sweep's summary.csv works.
+/// Read (v, e[, σ]) from a CSV with a header naming `v`/`velocity` and a restitution column:
+/// `e_v`/`e_v_mean` when present (σ from `sigma`/`e_v_err`, or `e_v_err2` halved), otherwise
+/// `e`/`e_mean` (σ from `sigma`/`e_err`/`e_err2`); the sweep's summary.csv gives e_v.
 pub fn read_points(path: &std::path::Path) -> crate::error::Result<Vec<(f64, f64, f64)>> {
     use crate::error::Error;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -233,11 +234,16 @@ pub fn read_points(path: &std::path::Path) -> crate::error::Result<Vec<(f64, f64
         path: path.to_path_buf(),
         message: "no velocity column (header `v` or `velocity`, m/s)".into(),
     })?;
-    let ce = col(&["e", "e_mean"]).ok_or_else(|| Error::Output {
+    // e_v (translational, the study's observable) first, then e
+    let (ce, err, err2) = match col(&["e_v", "e_v_mean"]) {
+        Some(c) => (Some(c), "e_v_err", "e_v_err2"),
+        None => (col(&["e", "e_mean"]), "e_err", "e_err2"),
+    };
+    let ce = ce.ok_or_else(|| Error::Output {
         path: path.to_path_buf(),
-        message: "no restitution column (header `e` or `e_mean`)".into(),
+        message: "no restitution column (header `e_v`, `e_v_mean`, `e` or `e_mean`)".into(),
     })?;
-    let (cs, half) = match (col(&["sigma", "e_err"]), col(&["e_err2"])) {
+    let (cs, half) = match (col(&["sigma", err]), col(&[err2])) {
         (Some(c), _) => (Some(c), false),
         (None, Some(c)) => (Some(c), true),
         _ => (None, false),

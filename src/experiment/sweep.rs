@@ -92,8 +92,11 @@ pub struct RunRow {
     pub velocity_index: usize,
     pub velocity: f64,
     pub outcome: String,
-    pub e: f64,
+    /// Translational restitution |V1 − V2|/v of the two largest fragments (bounces; the study's
+    /// observable, Schräpler et al. 2012).
     pub e_v: f64,
+    /// Restitution with the fragments' rotation ½LᵀI⁻¹L (bounces).
+    pub e: f64,
     pub v_eff: f64,
     pub n_projectile: usize,
     pub n_target: usize,
@@ -103,6 +106,12 @@ pub struct RunRow {
     pub steps: u64,
     pub time: f64,
     pub stopped_by: String,
+    /// Contacts between the two bodies made and broken, the most alive at once, and the time
+    /// from the first made to the last broken (s).
+    pub inter_body_made: u64,
+    pub inter_body_broken: u64,
+    pub inter_body_peak: usize,
+    pub contact_duration: f64,
     pub dissipated_hysteresis: f64,
     pub dissipated_damping: f64,
     pub dissipated_sliding: f64,
@@ -113,6 +122,10 @@ pub struct RunRow {
     pub energy_drift_fraction: f64,
 }
 
+/// Power-law windows of the reference study's fits (Schräpler et al. 2012, MD section), m/s:
+/// the default of a spec without `[fit] windows`.
+pub const DEFAULT_WINDOWS: [(f64, f64); 2] = [(0.01, 0.07), (0.05, 0.33)];
+
 /// One row of summary.csv (per velocity).
 #[derive(Debug, Clone, Serialize)]
 pub struct SummaryRow {
@@ -122,12 +135,14 @@ pub struct SummaryRow {
     pub sticks: usize,
     pub fragmentation_one: usize,
     pub fragmentation_both: usize,
-    /// Mean e over bounces (NaN if none).
-    pub e_mean: f64,
-    /// 2σ error of the mean of e.
-    pub e_err2: f64,
+    /// Runs whose bodies never touched (off-axis): no e.
+    pub misses: usize,
+    /// Mean e_v over bounces (NaN if none) and its 2σ error of the mean: the fitted observable.
     pub e_v_mean: f64,
     pub e_v_err2: f64,
+    /// Mean e with rotation over bounces and its 2σ error of the mean.
+    pub e_mean: f64,
+    pub e_err2: f64,
 }
 
 fn uint(c: &Ctx, p: &str, t: &Table, key: &str, default: Option<u64>) -> Result<u64> {
@@ -308,7 +323,11 @@ impl SweepSpec {
         };
         let dt = req_f64(&c, p, col, "dt", pos, "a time step > 0 s", None)?;
         let mut windows = vec![];
-        if let Some(f) = c.table("", &doc, "fit")? {
+        let fit_table = c.table("", &doc, "fit")?;
+        if fit_table.is_none_or(|f| f.get("windows").is_none()) {
+            windows.extend_from_slice(&DEFAULT_WINDOWS);
+        }
+        if let Some(f) = fit_table {
             c.known("fit", f, &["windows"])?;
             if let Some(Value::Array(ws)) = f.get("windows") {
                 for (k, w) in ws.iter().enumerate() {
@@ -659,8 +678,8 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
         velocity_index: key.velocity,
         velocity: r.v_in,
         outcome: r.outcome.clone(),
-        e: r.e,
         e_v: r.e_v,
+        e: r.e,
         v_eff: r.v_eff,
         n_projectile: r.n_projectile,
         n_target: r.n_target,
@@ -670,6 +689,10 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
         steps: r.steps,
         time: r.time,
         stopped_by: r.stopped_by.clone(),
+        inter_body_made: r.inter_body_made,
+        inter_body_broken: r.inter_body_broken,
+        inter_body_peak: r.inter_body_peak,
+        contact_duration: r.contact_duration,
         dissipated_hysteresis: d.hysteresis,
         dissipated_damping: d.damping,
         dissipated_sliding: d.sliding,
@@ -863,7 +886,19 @@ pub fn finish(
         let summary = summarise(spec, &rows);
         write_csv(&out.join("summary.csv"), &summary)?;
         let fits = fits(spec, &summary);
-        write_json(&out.join("fits.json"), &fits)?;
+        #[derive(Serialize)]
+        struct Fits<'a> {
+            /// What was fitted: the mean translational restitution e_v per velocity.
+            observable: &'static str,
+            fits: &'a [PowerLaw],
+        }
+        write_json(
+            &out.join("fits.json"),
+            &Fits {
+                observable: "e_v",
+                fits: &fits,
+            },
+        )?;
         write_atomic(
             &out.join("e_v.svg"),
             plot_e(&summary, &fits).to_svg().as_bytes(),
@@ -939,20 +974,22 @@ pub fn summarise(spec: &SweepSpec, rows: &[RunRow]) -> Vec<SummaryRow> {
             sticks: count("stick"),
             fragmentation_one: count("fragmentation_one"),
             fragmentation_both: count("fragmentation_both"),
-            e_mean,
-            e_err2,
+            misses: count("miss"),
             e_v_mean,
             e_v_err2,
+            e_mean,
+            e_err2,
         });
     }
     out
 }
 
-/// Power-law fits of the mean e in each window (σ = half the 2σ error of the mean).
+/// Power-law fits e_v = a v^b of the mean e_v in each window (σ = half the 2σ error of the
+/// mean).
 pub fn fits(spec: &SweepSpec, summary: &[SummaryRow]) -> Vec<PowerLaw> {
     let pts: Vec<(f64, f64, f64)> = summary
         .iter()
-        .map(|s| (s.velocity, s.e_mean, 0.5 * s.e_err2))
+        .map(|s| (s.velocity, s.e_v_mean, 0.5 * s.e_v_err2))
         .collect();
     spec.windows
         .iter()
@@ -963,19 +1000,19 @@ pub fn fits(spec: &SweepSpec, summary: &[SummaryRow]) -> Vec<PowerLaw> {
 fn plot_e(summary: &[SummaryRow], fits: &[PowerLaw]) -> Plot {
     let mut series = vec![
         Series {
-            name: "e (with rotation)".into(),
+            name: "e_v (translational)".into(),
             points: summary
                 .iter()
-                .map(|s| (s.velocity, s.e_mean, s.e_err2))
+                .map(|s| (s.velocity, s.e_v_mean, s.e_v_err2))
                 .collect(),
             style: Style::Points,
             color: COLORS[0],
         },
         Series {
-            name: "e_v".into(),
+            name: "e (with rotation)".into(),
             points: summary
                 .iter()
-                .map(|s| (s.velocity * 1.03, s.e_v_mean, s.e_v_err2))
+                .map(|s| (s.velocity * 1.03, s.e_mean, s.e_err2))
                 .collect(),
             style: Style::Points,
             color: COLORS[2],
@@ -987,7 +1024,7 @@ fn plot_e(summary: &[SummaryRow], fits: &[PowerLaw]) -> Plot {
             (v, f.a * v.powf(f.b), 0.0)
         });
         series.push(Series {
-            name: format!("e = {:.3} v^({:.3}±{:.3})", f.a, f.b, f.b_err),
+            name: format!("e_v = {:.3} v^({:.3}±{:.3})", f.a, f.b, f.b_err),
             points: pts.collect(),
             style: Style::Line,
             color: COLORS[1 + 2 * k % 6],
@@ -1016,7 +1053,7 @@ fn plot_outcomes(summary: &[SummaryRow]) -> Plot {
         y_label: "fraction of runs".into(),
         x_log: true,
         y_log: false,
-        series: vec![
+        series: [
             Series {
                 name: "stick".into(),
                 points: frac(|s| s.sticks),
@@ -1041,7 +1078,17 @@ fn plot_outcomes(summary: &[SummaryRow]) -> Plot {
                 style: Style::Dashed,
                 color: COLORS[3],
             },
-        ],
+            Series {
+                name: "miss".into(),
+                points: frac(|s| s.misses),
+                style: Style::Dashed,
+                color: COLORS[4],
+            },
+        ]
+        .into_iter()
+        // a head-on sweep has no misses: no empty line in its legend
+        .filter(|s| s.name != "miss" || summary.iter().any(|r| r.misses > 0))
+        .collect(),
     }
 }
 
@@ -1187,25 +1234,27 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRow>> {
 /// Text table of a summary.
 pub fn summary_table(summary: &[SummaryRow], fits: &[PowerLaw]) -> String {
     let mut s = format!(
-        "{:>10} {:>5} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
-        "v (m/s)", "runs", "stick", "bounce", "frag1", "frag2", "e", "±2σ", "e_v"
+        "{:>10} {:>5} {:>6} {:>6} {:>6} {:>6} {:>5} {:>8} {:>8} {:>8} {:>8}\n",
+        "v (m/s)", "runs", "stick", "bounce", "frag1", "frag2", "miss", "e_v", "±2σ", "e", "±2σ"
     );
     for r in summary {
         s.push_str(&format!(
-            "{:>10.4} {:>5} {:>6} {:>6} {:>6} {:>6} {:>8.4} {:>8.4} {:>8.4}\n",
+            "{:>10.4} {:>5} {:>6} {:>6} {:>6} {:>6} {:>5} {:>8.4} {:>8.4} {:>8.4} {:>8.4}\n",
             r.velocity,
             r.runs,
             r.sticks,
             r.bounces,
             r.fragmentation_one,
             r.fragmentation_both,
+            r.misses,
+            r.e_v_mean,
+            r.e_v_err2,
             r.e_mean,
-            r.e_err2,
-            r.e_v_mean
+            r.e_err2
         ));
     }
     for f in fits {
-        s.push_str(&format!("fit {:.3}–{:.3} m/s: e = ({:.4} ± {:.4}) v^({:.4} ± {:.4}), {} points, reduced χ² {:.2}\n", f.v_min, f.v_max, f.a, f.a_err, f.b, f.b_err, f.points, f.reduced_chi2));
+        s.push_str(&format!("fit {:.3}–{:.3} m/s: e_v = ({:.4} ± {:.4}) v^({:.4} ± {:.4}), {} points, reduced χ² {:.2}\n", f.v_min, f.v_max, f.a, f.a_err, f.b, f.b_err, f.points, f.reduced_chi2));
     }
     s
 }
@@ -1216,6 +1265,18 @@ pub type Channels = Vec<ChannelSample>;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fit_windows_default_to_the_reference_study() {
+        let spec =
+            "version = 1\npreset = \"seizinger_silicate\"\n[aggregate]\ngenerator = \"lattice\"\n\
+                    monomers = 20\nfilling = 0.55\n[collision]\nvelocities = [0.1]\ndt = 2e-10\n";
+        let s = SweepSpec::from_str(spec, Path::new("s.toml")).unwrap();
+        assert_eq!(s.windows, DEFAULT_WINDOWS.to_vec());
+        let with = format!("{spec}[fit]\nwindows = [[0.1, 0.5]]\n");
+        let s = SweepSpec::from_str(&with, Path::new("s.toml")).unwrap();
+        assert_eq!(s.windows, vec![(0.1, 0.5)]);
+    }
 
     #[test]
     fn eta_counts_only_the_runs_of_this_invocation() {

@@ -79,7 +79,9 @@ pub fn versioned<T: serde::Serialize + ?Sized>(body: &T) -> Versioned<'_, T> {
 }
 
 /// Pretty JSON text of `body` with the versions in front ([`versioned`]), newline-terminated.
-pub fn json_text<T: serde::Serialize + ?Sized>(body: &T) -> std::result::Result<String, serde_json::Error> {
+pub fn json_text<T: serde::Serialize + ?Sized>(
+    body: &T,
+) -> std::result::Result<String, serde_json::Error> {
     let mut s = serde_json::to_string_pretty(&versioned(body))?;
     s.push('\n');
     Ok(s)
