@@ -230,7 +230,8 @@ pub enum Command {
         #[arg(long)]
         orientation_seed: Option<u64>,
         /// Aggregate collision: simulated time after first contact that counts as stuck (s)
-        /// [default: 2e-5].
+        /// [default: derived from the bodies' size and v: 60 body crossing times + the time
+        /// to open 10 nm at 5 % of v (see the README, "Stop rules")].
         #[arg(long)]
         time_cap: Option<f64>,
         /// Aggregate collision: write the dissipation channels over time to this CSV.
@@ -765,7 +766,6 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     bail!("--gap {g:e}: the initial surface gap must be >= 0 m (finite)");
                 }
             }
-            let time_cap = time_cap.unwrap_or(2e-5);
             let dump_every = dump_every.unwrap_or(1000);
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
@@ -829,6 +829,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                             / crate::theory::DT_LIMIT_FRACTION
                     }
                 };
+                let derived = crate::experiment::aggregate_collision::stop_times(
+                    &material,
+                    &model,
+                    &a.positions,
+                    &b.positions,
+                    velocity,
+                );
                 let c = crate::experiment::aggregate_collision::AggregateCollision {
                     material,
                     model,
@@ -840,9 +847,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     impact_parameter,
                     dt: sys_dt,
                     gap: gap.unwrap_or(1e-8),
-                    time_cap,
+                    time_cap: time_cap.unwrap_or(derived.time_cap),
                     hold_steps: 1000,
-                    settle_time: 2e-6,
+                    settle_time: derived.settle_time,
                     thresholds: Default::default(),
                     record_every: if channels.is_some() { 200 } else { 0 },
                     parallel: threads.unwrap_or(1) > 1,

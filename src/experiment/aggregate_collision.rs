@@ -79,6 +79,8 @@ pub struct AggregateCollisionResult {
     /// "separated", "settled" (stuck, no contact change for settle_time) or "time_cap".
     pub stopped_by: String,
     pub time_cap: f64,
+    /// Settle time used (s).
+    pub settle_time: f64,
     pub dissipated: Dissipation,
     pub initial_kinetic_energy: f64,
     pub energy_drift_fraction: f64,
@@ -124,6 +126,65 @@ fn min_gap(a: &[Vector3<f64>], b: &[Vector3<f64>], offset: &Vector3<f64>, r: f64
         }
     }
     best.sqrt() - 2.0 * r
+}
+
+/// Surface gap the two largest fragments must exceed, with no contact between them and
+/// receding, to count as separated (m): 10 nm ≈ 70 δ_c of silica, the gap the DustSimulation
+/// protocol uses (shared/reference-data/dustsimulation/README.md).
+pub const SEPARATION_GAP: f64 = 1e-8;
+
+/// Slowest rebound the derived time cap waits for, as a fraction of the impact speed.
+pub const SLOWEST_REBOUND: f64 = 0.05;
+/// Time cap after first contact in body crossing times ([`StopTimes::crossing`]).
+pub const CAP_CROSSINGS: f64 = 60.0;
+/// Settle time in body crossing times.
+pub const SETTLE_CROSSINGS: f64 = 6.0;
+/// A joined pair has settled only when the kinetic energy about its centre of mass that is not
+/// rigid rotation of the whole (vibration, relative sliding/rolling/spin of the bodies) is at
+/// most this fraction of the impact energy.
+pub const SETTLE_ENERGY_FRACTION: f64 = 0.05;
+
+/// Stop times of a collision derived from the bodies' size and the impact speed (SI).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StopTimes {
+    /// Body crossing time (s): one normal oscillation period T_n of a contact per monomer
+    /// diameter along the two bodies' outer diameters, (2R_a + 2R_b)/(2r) · T_n: the time an
+    /// elastic signal needs to cross both bodies contact by contact.
+    pub crossing: f64,
+    /// Time to open [`SEPARATION_GAP`] at [`SLOWEST_REBOUND`] × v (s).
+    pub clearing: f64,
+    /// Time after first contact after which a pair still together counts as stuck:
+    /// [`CAP_CROSSINGS`] crossings + clearing (s).
+    pub time_cap: f64,
+    /// A joined pair with no contact change for this long (and little non-rigid motion,
+    /// [`SETTLE_ENERGY_FRACTION`]) has settled: [`SETTLE_CROSSINGS`] crossings (s).
+    pub settle_time: f64,
+}
+
+/// Derive the stop times of a collision of `projectile` and `target` (monomer centres, any
+/// frame) at relative speed `velocity` (m/s) with `material` and `model`.
+pub fn stop_times(
+    material: &Material,
+    model: &ContactModel,
+    projectile: &[Vector3<f64>],
+    target: &[Vector3<f64>],
+    velocity: f64,
+) -> StopTimes {
+    let r = material.radius;
+    let props = crate::material::PairProperties::same(material);
+    let pair = crate::contact::PairParams::new(props, material.poisson_ratio, model);
+    let t_n =
+        crate::theory::periods(&pair, model, material.mass_of(r), material.inertia_of(r)).normal;
+    let q = UnitQuaternion::identity();
+    let reach = outer_radius(&centred(projectile, &q), r) + outer_radius(&centred(target, &q), r);
+    let crossing = 2.0 * reach / (2.0 * r) * t_n;
+    let clearing = SEPARATION_GAP / (SLOWEST_REBOUND * velocity);
+    StopTimes {
+        crossing,
+        clearing,
+        time_cap: CAP_CROSSINGS * crossing + clearing,
+        settle_time: SETTLE_CROSSINGS * crossing,
+    }
 }
 
 /// Outer radius of a centred body: largest centre distance plus the monomer radius (m).
@@ -430,6 +491,7 @@ pub fn run_observed(
     let mut apart_for = 0u64;
     let mut last_change = 0u64;
     let mut interface = Interface::default();
+    let everyone: Vec<usize> = (0..n).collect();
     let mut stopped_by = if miss { "miss" } else { "time_cap" };
     let mut channels = vec![];
     let record = |sim: &Simulation, channels: &mut Vec<ChannelSample>| {
@@ -492,12 +554,18 @@ pub fn run_observed(
             let a = fragments::fragment(&sim.system.particles, &f0);
             let b = fragments::fragment(&sim.system.particles, &f1);
             let receding = (a.com - b.com).dot(&(a.velocity - b.velocity)) > 0.0;
-            // no neighbour-list pair between them ⇒ surface gap > 0 and outside contact range
+            // no contact and no surface gap below SEPARATION_GAP between them (the neighbour
+            // list holds every pair within the skin, which is larger)
+            let p = &sim.system.particles;
             let mut near = false;
             for k in 0..sim.contacts.len() {
                 let (i, j) = (sim.contacts.i()[k] as usize, sim.contacts.j()[k] as usize);
                 let (li, lj) = (lab[i], lab[j]);
-                if (li == 0 && lj == 1) || (li == 1 && lj == 0) {
+                if ((li == 0 && lj == 1) || (li == 1 && lj == 0))
+                    && (sim.contacts.active[k]
+                        || (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j]
+                            < SEPARATION_GAP)
+                {
                     near = true;
                     break;
                 }
@@ -514,8 +582,12 @@ pub fn run_observed(
         } else {
             apart_for = 0;
             if sim.step - last_change >= settle_steps {
-                stopped_by = "settled";
-                break;
+                let whole = fragments::fragment(&sim.system.particles, &everyone);
+                let non_rigid = whole.internal_kinetic_energy - whole.rotational_energy;
+                if non_rigid <= SETTLE_ENERGY_FRACTION * k0 {
+                    stopped_by = "settled";
+                    break;
+                }
             }
         }
     }
@@ -564,6 +636,7 @@ pub fn run_observed(
         time: sim.time,
         stopped_by: stopped_by.to_string(),
         time_cap: c.time_cap,
+        settle_time: c.settle_time,
         dissipated: sim.dissipated,
         initial_kinetic_energy: k0,
         energy_drift_fraction: (total - total0) / k0,

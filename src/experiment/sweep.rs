@@ -60,8 +60,11 @@ pub struct SweepSpec {
     pub impact_parameter: f64,
     pub dt: f64,
     pub gap: f64,
-    pub time_cap: f64,
-    pub settle_time: f64,
+    /// Time cap after first contact (s); `None` (`"auto"`, the default): derived per run from
+    /// the bodies' size and the speed ([`aggregate_collision::stop_times`]).
+    pub time_cap: Option<f64>,
+    /// Settle time (s); `None` (`"auto"`, the default): derived likewise.
+    pub settle_time: Option<f64>,
     pub hold_steps: u64,
     pub record_every: u64,
     pub windows: Vec<(f64, f64)>,
@@ -106,6 +109,9 @@ pub struct RunRow {
     pub steps: u64,
     pub time: f64,
     pub stopped_by: String,
+    /// Time cap and settle time of this run (s).
+    pub time_cap: f64,
+    pub settle_time: f64,
     /// Contacts between the two bodies made and broken, the most alive at once, and the time
     /// from the first made to the last broken (s).
     pub inter_body_made: u64,
@@ -155,6 +161,18 @@ fn uint(c: &Ctx, p: &str, t: &Table, key: &str, default: Option<u64>) -> Result<
             "an integer >= 1",
         )),
     }
+}
+
+/// A time (s) > 0, or `"auto"` (also when absent) for a derived value: `None`.
+fn auto_f64(c: &Ctx, p: &str, t: &Table, key: &str) -> Result<Option<f64>> {
+    if let Some(Value::String(v)) = t.get(key) {
+        return if v == "auto" {
+            Ok(None)
+        } else {
+            Err(c.value_err(&join(p, key), format!("`{v}`"), "\"auto\" or a time > 0 s"))
+        };
+    }
+    c.f64_in(p, t, key, |x| x > 0.0, "\"auto\" or a time > 0 s")
 }
 
 fn req_f64(
@@ -361,8 +379,8 @@ impl SweepSpec {
             impact_parameter: req_f64(&c, p, col, "impact_parameter", nonneg, ">= 0 m", Some(0.0))?,
             dt,
             gap: req_f64(&c, p, col, "gap", pos, "> 0 m", Some(1e-8))?,
-            time_cap: req_f64(&c, p, col, "time_cap", pos, "> 0 s", Some(2e-5))?,
-            settle_time: req_f64(&c, p, col, "settle_time", pos, "> 0 s", Some(2e-6))?,
+            time_cap: auto_f64(&c, p, col, "time_cap")?,
+            settle_time: auto_f64(&c, p, col, "settle_time")?,
             hold_steps: uint(&c, p, col, "hold_steps", Some(1000))?,
             record_every: uint(&c, p, col, "record_every", Some(200))?,
             windows,
@@ -488,6 +506,14 @@ impl SweepSpec {
                 .wrapping_add(key.sample as u64 * 10_007 + key.orientation as u64 * 101 + which);
             aggregate::SeededRng::new(seed).rotation()
         };
+        let velocity = self.velocities[key.velocity];
+        let derived = aggregate_collision::stop_times(
+            &self.material,
+            &self.model,
+            &a.positions,
+            &b.positions,
+            velocity,
+        );
         Ok(AggregateCollision {
             material: self.material,
             model: self.model,
@@ -495,13 +521,13 @@ impl SweepSpec {
             target: b.positions,
             orientation_projectile: rot(0),
             orientation_target: rot(1),
-            velocity: self.velocities[key.velocity],
+            velocity,
             impact_parameter: self.impact_parameter,
             dt: self.dt,
             gap: self.gap,
-            time_cap: self.time_cap,
+            time_cap: self.time_cap.unwrap_or(derived.time_cap),
             hold_steps: self.hold_steps,
-            settle_time: self.settle_time,
+            settle_time: self.settle_time.unwrap_or(derived.settle_time),
             thresholds: self.thresholds,
             record_every: self.record_every,
             parallel,
@@ -689,6 +715,8 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
         steps: r.steps,
         time: r.time,
         stopped_by: r.stopped_by.clone(),
+        time_cap: r.time_cap,
+        settle_time: r.settle_time,
         inter_body_made: r.inter_body_made,
         inter_body_broken: r.inter_body_broken,
         inter_body_peak: r.inter_body_peak,
