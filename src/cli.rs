@@ -152,6 +152,15 @@ pub enum Command {
         /// Write an extended-XYZ trajectory DIR/dump.xyz (OVITO, ParaView) every N steps.
         #[arg(long)]
         dump_every: Option<u64>,
+        /// Write the full state to OUT/checkpoint.bin every N steps (N >= 1; atomically,
+        /// overwriting the previous one), to continue with --restart after an interruption.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Continue from a checkpoint written by --checkpoint-every for the same scene: the
+        /// final state, summary.json (but wall_time_s) and energy.csv are bit-identical to an
+        /// uninterrupted run's.
+        #[arg(long, value_name = "FILE")]
+        restart: Option<PathBuf>,
     },
     /// Collide two silica monomers at a relative speed and report outcome and restitution.
     ///
@@ -622,19 +631,36 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             threads,
             json,
             dump_every,
+            checkpoint_every,
+            restart,
         } => {
+            if checkpoint_every == Some(0) {
+                bail!("--checkpoint-every 0: valid values are integers >= 1 (steps between checkpoints)");
+            }
+            if let (Some(file), Some(_)) = (&restart, dump_every) {
+                bail!(
+                    "--dump-every with --restart {}: a trajectory cannot be continued (the dump of the \
+                     interrupted run is only written when a run completes); leave out --dump-every",
+                    file.display()
+                );
+            }
             let sc = Scene::from_file(&scene)?;
+            let checkpoint_path = out.join(crate::checkpoint::FILE_NAME);
             let dump_path = out.join("dump.xyz");
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads.max(1))
                 .build()
                 .context("building the thread pool")?;
             let res = pool.install(|| {
-                run::run_scene_with_dump(
+                run::run_scene_checkpointed(
                     &sc,
                     threads > 1,
                     !json,
                     dump_every.map(|n| (dump_path.as_path(), n)),
+                    run::Checkpoints {
+                        every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),
+                        restart: restart.as_deref(),
+                    },
                 )
             })?;
             let energy_csv = out.join("energy.csv");

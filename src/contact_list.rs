@@ -69,6 +69,34 @@ impl ContactList {
         }
     }
 
+    /// The list `adopt` would hold for the pairs of `nl` with the given per-pair state (a
+    /// checkpoint's), adjacency included. The caller has checked that every array has one entry
+    /// per pair of `nl` (per enabled history slot) and that the pairs are sorted, i < j <
+    /// `n_particles`.
+    pub(crate) fn restored(
+        nl: &NeighborList,
+        active: Vec<bool>,
+        spring_energy: Vec<f64>,
+        solver_u: Vec<[f64; 2]>,
+        history: History,
+        n_particles: usize,
+    ) -> Self {
+        let mut list = ContactList {
+            i: nl.i.clone(),
+            j: nl.j.clone(),
+            active,
+            spring_energy,
+            solver_u,
+            history,
+            ..Default::default()
+        };
+        // adopted for no particles so far: `adopt` carries every entry over (all are found)
+        // and builds the adjacency and the index checks
+        let lost = list.adopt(nl, n_particles);
+        debug_assert_eq!(lost, 0);
+        list
+    }
+
     /// Particle i of each pair (i < j).
     pub fn i(&self) -> &[u32] {
         &self.i

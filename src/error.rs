@@ -53,6 +53,10 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// A checkpoint of `dustmd run` cannot be read, written or continued from.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+
     /// Any other failure of an output writer.
     #[error("{path}: {message}")]
     Output { path: PathBuf, message: String },

@@ -9,6 +9,7 @@
 //! SI units throughout.
 
 pub mod aggregate;
+pub mod checkpoint;
 pub mod cli;
 pub mod contact;
 pub mod contact_list;

@@ -44,6 +44,26 @@ impl NeighborList {
         }
     }
 
+    /// A list with the given pairs (sorted by (i, j)), positions of the last build (m) and
+    /// build count, as [`NeighborList::build`] left it: a checkpoint's (the build buffers are
+    /// scratch, refilled by the next build).
+    pub(crate) fn restored(
+        skin: f64,
+        i: Vec<u32>,
+        j: Vec<u32>,
+        reference: Vec<Vector3<f64>>,
+        builds: u64,
+    ) -> Self {
+        NeighborList {
+            skin,
+            i,
+            j,
+            reference,
+            builds,
+            ..Default::default()
+        }
+    }
+
     /// Number of candidate pairs.
     pub fn len(&self) -> usize {
         self.i.len()

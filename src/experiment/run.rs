@@ -1,12 +1,15 @@
 //! `dustmd run`: one scene, an energy time series and a summary.
 
+use crate::checkpoint::{self, Checkpoint, RunProgress, SceneIdentity};
 use crate::contact::Normal;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::observe::{centre_of_mass, least_squares_slope, EnergyBudget};
 use crate::scene::{Scene, Stop};
 use crate::simulation::{RunOptions, Simulation};
 use nalgebra::Vector3;
 use serde::Serialize;
+use std::borrow::Cow;
+use std::path::Path;
 use std::time::Instant;
 
 /// One row of energy.csv (J; time in s).
@@ -152,7 +155,48 @@ pub fn run_scene_with_dump(
     progress: bool,
     dump: Option<(&std::path::Path, u64)>,
 ) -> Result<RunResult> {
+    run_scene_checkpointed(scene, parallel, progress, dump, Checkpoints::default())
+}
+
+/// Checkpoints of a run ([`crate::checkpoint`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Checkpoints<'a> {
+    /// Write the full state to this file every this many steps (atomically, overwriting it).
+    pub every: Option<(&'a Path, u64)>,
+    /// Continue from this checkpoint file (written by `every` for the same scene) instead of
+    /// the initial state: the result is bit-identical to the uninterrupted run's.
+    pub restart: Option<&'a Path>,
+}
+
+/// As [`run_scene_with_dump`], writing checkpoints and/or continuing from one.
+pub fn run_scene_checkpointed(
+    scene: &Scene,
+    parallel: bool,
+    progress: bool,
+    dump: Option<(&Path, u64)>,
+    checkpoints: Checkpoints<'_>,
+) -> Result<RunResult> {
     let start = Instant::now();
+    if let Some((_, 0)) = checkpoints.every {
+        return Err(Error::param(
+            "checkpoint-every",
+            "0",
+            "an integer >= 1 (steps between checkpoints)",
+        ));
+    }
+    if let (Some(file), Some((_, n))) = (checkpoints.restart, dump) {
+        if n > 0 {
+            return Err(Error::param(
+                "dump-every",
+                format!(
+                    "a trajectory cannot be continued from the checkpoint {} (the dump of the \
+                     interrupted run is only written when a run completes)",
+                    file.display()
+                ),
+                "leave out --dump-every with --restart",
+            ));
+        }
+    }
     let dt = scene.time_step();
     let mut sim = Simulation::new(
         scene.build_system(),
@@ -174,6 +218,9 @@ pub fn run_scene_with_dump(
         rows.push(EnergyRow::new(0, 0.0, &sim.energy(), sim.last.active));
     }
     let energy_initial = sim.energy();
+    let identity = (checkpoints.every.is_some() || checkpoints.restart.is_some())
+        .then(|| SceneIdentity::new(scene, &sim.system, dt));
+    let scene_name = scene.source.display().to_string();
     let mut dump = match dump {
         Some((path, every)) if every > 0 => {
             let mut d = crate::output::dump::Dump::create(path)?;
@@ -206,6 +253,25 @@ pub fn run_scene_with_dump(
     };
     let mut apart_for = 0u64;
     let mut next_report = limit / 10;
+    if let (Some(file), Some(identity)) = (checkpoints.restart, &identity) {
+        let ck = Checkpoint::read(file)?;
+        let restored = ck.restore(&mut sim, &scene_name, identity, &energy_initial)?;
+        rows = restored.rows.into_owned();
+        max_tension = restored.max_tension;
+        max_overlap = restored.max_overlap;
+        apart_for = restored.apart_for;
+        if let Some(done) = sim.step.checked_div(next_report) {
+            next_report *= done + 1;
+        }
+        if progress {
+            eprintln!(
+                "restarted from {} at step {}/{}",
+                file.display(),
+                sim.step,
+                limit
+            );
+        }
+    }
     while sim.step < limit {
         sim.step()?;
         max_tension = max_tension.max(sim.last.max_tension);
@@ -253,6 +319,18 @@ pub fn run_scene_with_dump(
                 apart_for = 0;
             }
         }
+        if let (Some((file, n)), Some(identity)) = (checkpoints.every, &identity) {
+            if sim.step % n == 0 {
+                let state = RunProgress {
+                    energy_initial,
+                    rows: Cow::Borrowed(&rows),
+                    max_tension,
+                    max_overlap,
+                    apart_for,
+                };
+                checkpoint::write(file, &scene_name, identity, &sim, &state)?;
+            }
+        }
     }
     if let Some((d, _)) = dump {
         d.finish()?;
@@ -271,7 +349,7 @@ pub fn run_scene_with_dump(
         })
         .collect();
     let summary = RunSummary {
-        scene: scene.source.display().to_string(),
+        scene: scene_name,
         particles: p.len(),
         dt,
         steps: sim.step,
