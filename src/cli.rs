@@ -343,6 +343,17 @@ pub enum Command {
         /// [default: the number of cores].
         #[arg(long)]
         jobs: Option<usize>,
+        /// Print what the spec costs instead of running it: runs, monomer-steps and wall time
+        /// (bounds: every run at least its approach, at most its time cap) from a timed probe
+        /// of --probe-steps steps of one run on this machine; writes nothing.
+        #[arg(long)]
+        estimate: bool,
+        /// Steps of the --estimate probe.
+        #[arg(long, default_value_t = 300, requires = "estimate")]
+        probe_steps: u64,
+        /// With --estimate: print JSON.
+        #[arg(long, requires = "estimate")]
+        json: bool,
     },
     /// Write the LAMMPS or LIGGGHTS input deck of a scene (validation harness, issue 4).
     ///
@@ -1113,8 +1124,38 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             shard,
             resume,
             jobs,
+            estimate,
+            probe_steps,
+            json,
         } => {
             use crate::experiment::sweep;
+            if estimate {
+                if merge.is_some() {
+                    bail!("--estimate applies to a spec, not to `sweep merge`");
+                }
+                if jobs == Some(0) {
+                    bail!("--jobs 0: at least 1 concurrent run");
+                }
+                if probe_steps == 0 {
+                    bail!("--probe-steps 0: the probe needs at least 1 step");
+                }
+                let spec = match &spec {
+                    Some(path) => sweep::SweepSpec::from_file(path)?,
+                    None => sweep::SweepSpec::from_str(
+                        sweep::DEMO_SPEC,
+                        std::path::Path::new("built-in demo.toml"),
+                    )?,
+                };
+                let jobs = jobs
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+                let e = sweep::estimate(&spec, probe_steps, jobs)?;
+                if json {
+                    print!("{}", output::json_text(&e)?);
+                } else {
+                    print!("{}", sweep::estimate_text(&e));
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
             let rows = match merge {
                 Some(SweepCommand::Merge { dirs, out }) => {
                     let rows = sweep::merge(&dirs, &out)?;

@@ -473,3 +473,38 @@ fn a_bad_spec_or_jobs_0_is_refused_before_out_is_created() {
     );
     assert!(!out.exists(), "--jobs 0 created --out");
 }
+
+#[test]
+fn estimate_prints_the_cost_and_writes_nothing() {
+    let (d, spec) = setup();
+    let out = d.path().join("never");
+    let o = dustmd(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--estimate",
+        "--probe-steps",
+        "50",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.exists(), "--estimate wrote {}", out.display());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["runs"], 12);
+    assert_eq!(v["monomers"], 80);
+    let (lo, hi) = (
+        v["monomer_steps_min"].as_f64().unwrap(),
+        v["monomer_steps_max"].as_f64().unwrap(),
+    );
+    assert!(lo > 0.0 && hi > lo, "{lo} {hi}");
+    assert!(v["monomer_steps_per_s"].as_f64().unwrap() > 0.0);
+    let o = dustmd(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--estimate",
+        "--probe-steps",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -414,6 +414,13 @@ fn bodies_receding(sim: &Simulation, n_a: usize) -> bool {
     (com[1] / mass[1] - com[0] / mass[0]).dot(&(vel[1] / mass[1] - vel[0] / mass[0])) > 0.0
 }
 
+/// Steps of a collision: the free approach (twice the gap at v, plus 1000 steps) and the most
+/// a run takes (approach + the time cap).
+pub fn step_bounds(c: &AggregateCollision) -> (u64, u64) {
+    let approach = (2.0 * c.gap / c.velocity / c.dt).ceil() as u64 + 1000;
+    (approach, approach + (c.time_cap / c.dt).ceil() as u64)
+}
+
 /// Run one collision (default neighbour skin).
 pub fn run(c: &AggregateCollision) -> Result<AggregateCollisionResult> {
     run_with_skin(c, None)
@@ -484,8 +491,7 @@ pub fn run_observed(
     let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     let total0 = e0.total();
     let t_rot_before = 0.0; // bodies start without spin
-    let approach = (2.0 * c.gap / c.velocity / c.dt).ceil() as u64 + 1000;
-    let cap_steps = approach + (c.time_cap / c.dt).ceil() as u64;
+    let (_, cap_steps) = step_bounds(c);
     let settle_steps = (c.settle_time / c.dt).ceil() as u64;
     let check = 10u64;
     let mut apart_for = 0u64;

@@ -536,6 +536,149 @@ impl SweepSpec {
     }
 }
 
+/// What a sweep costs on this machine, from a short timed probe (`dustmd sweep --estimate`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Estimate {
+    pub runs: usize,
+    /// Monomers of the two bodies of the probed run (sample 0).
+    pub monomers: usize,
+    /// Probe: steps of run s0-o0 at the middle speed, their wall time (s) and the rate.
+    pub probe_steps: u64,
+    pub probe_wall_s: f64,
+    pub monomer_steps_per_s: f64,
+    /// Steps over all runs: each at least its approach + hold, at most approach + time cap.
+    pub steps_min: u64,
+    pub steps_max: u64,
+    pub monomer_steps_min: f64,
+    pub monomer_steps_max: f64,
+    /// Wall time (s) on one core and with `jobs` concurrent runs (each single-threaded).
+    pub wall_s_min: f64,
+    pub wall_s_max: f64,
+    pub jobs: usize,
+    pub wall_s_min_jobs: f64,
+    pub wall_s_max_jobs: f64,
+}
+
+/// Time `probe_steps` steps of one run of `spec` and extrapolate to the whole sweep with
+/// `jobs` runs at once (the probe runs alone: concurrent runs on shared cores are slower).
+pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estimate> {
+    let jobs = jobs.max(1);
+    let mid = spec.velocities.len() / 2;
+    let probe = spec.collision(
+        &RunKey {
+            sample: 0,
+            orientation: 0,
+            velocity: mid,
+        },
+        false,
+    )?;
+    let sys = aggregate_collision::build(&probe)?;
+    let monomers = sys.particles.len();
+    let mut sim = crate::simulation::Simulation::new(
+        sys,
+        crate::simulation::RunOptions {
+            dt: probe.dt,
+            skin: None,
+            parallel: false,
+        },
+    )?;
+    let start = std::time::Instant::now();
+    for _ in 0..probe_steps {
+        sim.step()?;
+    }
+    let probe_wall_s = start.elapsed().as_secs_f64();
+    let rate = (monomers as f64 * probe_steps as f64) / probe_wall_s.max(1e-9);
+    // the step bounds depend on the sample (body size) and the speed, not on the orientation:
+    // one pair of aggregates per sample
+    let (mut steps_min, mut steps_max) = (0u64, 0u64);
+    let runs = spec.runs().len();
+    let samples = spec
+        .runs()
+        .iter()
+        .map(|k| k.sample)
+        .max()
+        .map_or(0, |m| m + 1);
+    for sample in 0..samples {
+        let base = spec.collision(
+            &RunKey {
+                sample,
+                orientation: 0,
+                velocity: 0,
+            },
+            false,
+        )?;
+        for &v in &spec.velocities {
+            let derived = aggregate_collision::stop_times(
+                &base.material,
+                &base.model,
+                &base.projectile,
+                &base.target,
+                v,
+            );
+            let c = AggregateCollision {
+                velocity: v,
+                time_cap: spec.time_cap.unwrap_or(derived.time_cap),
+                projectile: vec![],
+                target: vec![],
+                ..base.clone()
+            };
+            let (approach, cap) = aggregate_collision::step_bounds(&c);
+            steps_min += spec.orientations as u64 * (approach + c.hold_steps);
+            steps_max += spec.orientations as u64 * cap;
+        }
+    }
+    let (ms_min, ms_max) = (
+        monomers as f64 * steps_min as f64,
+        monomers as f64 * steps_max as f64,
+    );
+    let waves = runs.div_ceil(jobs) as f64 / runs.max(1) as f64;
+    Ok(Estimate {
+        runs,
+        monomers,
+        probe_steps,
+        probe_wall_s,
+        monomer_steps_per_s: rate,
+        steps_min,
+        steps_max,
+        monomer_steps_min: ms_min,
+        monomer_steps_max: ms_max,
+        wall_s_min: ms_min / rate,
+        wall_s_max: ms_max / rate,
+        jobs,
+        wall_s_min_jobs: ms_min / rate * waves,
+        wall_s_max_jobs: ms_max / rate * waves,
+    })
+}
+
+/// The estimate as text.
+pub fn estimate_text(e: &Estimate) -> String {
+    let h = |s: f64| s / 3600.0;
+    format!(
+        "runs                 {}\n\
+         monomers per run     {} (sample 0)\n\
+         probe                {} steps in {:.2} s: {:.3e} monomer-steps/s on one core\n\
+         steps                {} .. {} (each run: approach + hold .. approach + time cap)\n\
+         monomer-steps        {:.3e} .. {:.3e}\n\
+         wall time, 1 core    {:.2} .. {:.2} h\n\
+         wall time, {} jobs    {:.2} .. {:.2} h (runs in waves of {}; concurrent runs share memory bandwidth)\n",
+        e.runs,
+        e.monomers,
+        e.probe_steps,
+        e.probe_wall_s,
+        e.monomer_steps_per_s,
+        e.steps_min,
+        e.steps_max,
+        e.monomer_steps_min,
+        e.monomer_steps_max,
+        h(e.wall_s_min),
+        h(e.wall_s_max),
+        e.jobs,
+        h(e.wall_s_min_jobs),
+        h(e.wall_s_max_jobs),
+        e.jobs
+    )
+}
+
 /// Options of a sweep run.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SweepOptions {
