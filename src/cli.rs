@@ -623,20 +623,23 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             dump_every,
         } => {
+            crate::simulation::check_threads("--threads", threads)?;
             let sc = Scene::from_file(&scene)?;
             let dump_path = out.join("dump.xyz");
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads.max(1))
                 .build()
                 .context("building the thread pool")?;
-            let res = pool.install(|| {
-                run::run_scene_with_dump(
-                    &sc,
-                    threads > 1,
-                    !json,
-                    dump_every.map(|n| (dump_path.as_path(), n)),
-                )
-            })?;
+            let res = pool
+                .install(|| {
+                    run::run_scene_with_dump(
+                        &sc,
+                        threads > 1,
+                        !json,
+                        dump_every.map(|n| (dump_path.as_path(), n)),
+                    )
+                })
+                .with_context(|| format!("running {}", scene.display()))?;
             let energy_csv = out.join("energy.csv");
             if res.summary.energy_final.is_some() {
                 output::write_csv(&energy_csv, &res.energy)?;
@@ -741,8 +744,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 yield_ratio,
                 yield_stress,
             )?;
-            if matches!(model.normal, Normal::Jkr { .. }) && material.surface_energy <= 0.0 {
-                bail!("--surface-energy 0: JKR needs gamma > 0 J/m^2 (use --normal hertz for contacts without adhesion)");
+            if let Err((_, msg, valid)) = material.check_for_model(&model) {
+                bail!("--surface-energy {msg} (valid: {valid})");
             }
             if let Some(d) = &damping {
                 model.damping = parse_damping(d, &material)?;

@@ -61,33 +61,103 @@ impl Material {
         0.4 * self.mass_of(r) * r * r
     }
 
-    /// Check every field is finite and in range; returns (field, valid range) of the first bad one.
+    /// Check every field is finite and in its physical range ([`Material::check_field`]);
+    /// returns (field, valid range) of the first bad one.
     pub fn validate(&self) -> Result<(), (&'static str, &'static str)> {
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        if !pos(self.radius) {
-            return Err(("radius", "> 0 m"));
+        for (field, value) in [
+            ("radius", self.radius),
+            ("density", self.density),
+            ("surface_energy", self.surface_energy),
+            ("youngs_modulus", self.youngs_modulus),
+            ("poisson_ratio", self.poisson_ratio),
+            ("critical_rolling", self.critical_rolling),
+        ] {
+            Material::check_field(field, value).map_err(|valid| (field, valid))?;
         }
-        if !pos(self.density) {
-            return Err(("density", "> 0 kg/m^3"));
+        Ok(())
+    }
+
+    /// Check one field against its physical range; `Err` holds the valid range as text.
+    ///
+    /// The ranges bound what the contact models are meant for (not what silica has): monomers
+    /// from 1 nm to 1 cm, densities from 1 kg/m³ (aerogel-like) to 1e5 kg/m³ (above osmium,
+    /// 22 590), Young's moduli from 1 kPa (soft gels) to 10 TPa (above diamond, 1.2 TPa),
+    /// surface energies of one surface up to 10 J/m² (metals are 1–3 J/m²), ξ_crit up to the
+    /// monomer scale (1 mm). Unknown field names are accepted.
+    pub fn check_field(field: &str, v: f64) -> Result<(), &'static str> {
+        let within = |lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
+        let (ok, valid) = match field {
+            "radius" => (
+                within(1e-9, 1e-2),
+                "1e-9 m <= r <= 1e-2 m (nanometre to centimetre monomers)",
+            ),
+            "density" => (within(1.0, 1e5), "1 <= rho <= 1e5 kg/m^3"),
+            "surface_energy" => (within(0.0, 10.0), "0 <= gamma <= 10 J/m^2 (one surface)"),
+            "youngs_modulus" => (within(1e3, 1e13), "1e3 Pa <= E <= 1e13 Pa"),
+            "poisson_ratio" => (v.is_finite() && v > -1.0 && v < 0.5, "-1 < nu < 0.5"),
+            "critical_rolling" => (
+                v.is_finite() && v > 0.0 && v <= 1e-3,
+                "0 < xi_crit <= 1e-3 m",
+            ),
+            _ => (true, ""),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(valid)
         }
-        if !(self.surface_energy.is_finite() && self.surface_energy >= 0.0) {
-            return Err(("surface_energy", ">= 0 J/m^2"));
+    }
+
+    /// Longitudinal bar sound speed `sqrt(E/ρ)` (m/s).
+    pub fn sound_speed(&self) -> f64 {
+        (self.youngs_modulus / self.density).sqrt()
+    }
+
+    /// Largest accepted speed of a body or monomer (m/s): [`MAX_SPEED_FRACTION`] of the sound
+    /// speed. The contact laws (Hertz, JKR, Thornton–Ning) are quasi-static, valid only for
+    /// impact speeds far below the elastic wave speed (Johnson, *Contact Mechanics*, 1985,
+    /// §11.4); 0.1 sqrt(E/ρ) is 451 m/s for silica.
+    pub fn max_speed(&self) -> f64 {
+        MAX_SPEED_FRACTION * self.sound_speed()
+    }
+
+    /// Check a speed (m/s) against [`Material::max_speed`]; `Err` holds the valid range.
+    pub fn check_speed(&self, speed: f64) -> Result<(), String> {
+        if speed.is_finite() && speed <= self.max_speed() {
+            Ok(())
+        } else {
+            Err(format!(
+                "|v| <= {:.4e} m/s ({MAX_SPEED_FRACTION} of the sound speed sqrt(E/rho) = {:.4e} m/s: the contact laws are quasi-static)",
+                self.max_speed(),
+                self.sound_speed()
+            ))
         }
-        if !pos(self.youngs_modulus) {
-            return Err(("youngs_modulus", "> 0 Pa"));
-        }
-        if !(self.poisson_ratio.is_finite()
-            && self.poisson_ratio > -1.0
-            && self.poisson_ratio < 0.5)
+    }
+
+    /// Check that the material suits the model's normal law: JKR needs adhesion, γ > 0 (a
+    /// contact without adhesion is Hertz). `Err((field, message, valid))`.
+    pub fn check_for_model(
+        &self,
+        model: &crate::contact::ContactModel,
+    ) -> Result<(), (&'static str, String, &'static str)> {
+        if matches!(model.normal, crate::contact::Normal::Jkr { .. })
+            && (self.surface_energy.is_nan() || self.surface_energy <= 0.0)
         {
-            return Err(("poisson_ratio", "-1 < nu < 0.5"));
-        }
-        if !pos(self.critical_rolling) {
-            return Err(("critical_rolling", "> 0 m"));
+            return Err((
+                "surface_energy",
+                format!(
+                    "{} J/m^2 with the JKR normal law (no pull-off force, no equilibrium)",
+                    self.surface_energy
+                ),
+                "gamma > 0 J/m^2 for JKR (use the hertz normal law for contacts without adhesion)",
+            ));
         }
         Ok(())
     }
 }
+
+/// Fraction of the sound speed `sqrt(E/ρ)` above which a speed is refused ([`Material::max_speed`]).
+pub const MAX_SPEED_FRACTION: f64 = 0.1;
 
 /// Reduced quantities of a pair of monomers (SI).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

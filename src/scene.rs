@@ -274,6 +274,10 @@ pub(crate) fn join(prefix: &str, key: &str) -> String {
     }
 }
 
+/// Longest accepted run of a scene (steps): at ~1e7 particle-steps per second, 1e12 steps of
+/// even two monomers take days; longer runs are typing errors (`duration = 1e300`).
+pub const MAX_STEPS: u64 = 1_000_000_000_000;
+
 fn positive(x: f64) -> bool {
     x > 0.0
 }
@@ -330,13 +334,89 @@ impl Scene {
                 ))
             }
         };
-        Ok(Scene {
+        let scene = Scene {
             source: file.to_path_buf(),
             material,
             model,
             bodies,
             run,
-        })
+        };
+        scene.check_physics(&c)?;
+        Ok(scene)
+    }
+
+    /// Physical ranges that need the whole scene: every monomer's initial speed (translation
+    /// plus rotation about its body's centre) within [`Material::max_speed`], and a run length
+    /// of at most [`MAX_STEPS`] steps.
+    fn check_physics(&self, c: &Ctx) -> Result<()> {
+        for (b, body) in self.bodies.iter().enumerate() {
+            // the radius may come from an aggregate or LAMMPS data file
+            if let Err(valid) = Material::check_field("radius", body.radius) {
+                return Err(c.value_err(
+                    &format!("bodies[{b}].radius"),
+                    format!("{:e} m is out of range", body.radius),
+                    valid,
+                ));
+            }
+            let n = body.monomers.len() as f64;
+            let com = body.monomers.iter().fold(Vector3::zeros(), |a, x| a + x) / n;
+            // |v| without overflow: the largest component when the norm overflows (1e300)
+            let norm = |v: Vector3<f64>| match v.norm() {
+                s if s.is_finite() => s,
+                _ => v.amax(),
+            };
+            let mut fastest: f64 = 0.0;
+            for (m, x) in body.monomers.iter().enumerate() {
+                let v = match &body.monomer_velocities {
+                    Some(mv) => norm(mv[m].velocity) + norm(mv[m].angular_velocity) * body.radius,
+                    None => {
+                        norm(body.velocity + body.angular_velocity.cross(&(x - com)))
+                            + norm(body.angular_velocity) * body.radius
+                    }
+                };
+                // NaN compares false: keep it so that it is refused
+                if v.is_nan() || v > fastest {
+                    fastest = v;
+                }
+            }
+            if let Err(valid) = self.material.check_speed(fastest) {
+                let key = if body.monomer_velocities.is_some() {
+                    format!("bodies[{b}] (velocities of the data file)")
+                } else {
+                    format!("bodies[{b}].velocity")
+                };
+                return Err(c.value_err(
+                    &key,
+                    format!(
+                        "a monomer moves at {fastest:.4e} m/s (surface speed, rotation included)"
+                    ),
+                    valid,
+                ));
+            }
+        }
+        let dt = self.time_step();
+        let (key, steps, what) = match self.run.stop {
+            Stop::Steps(n) => ("run.steps", n as f64, format!("{n}")),
+            Stop::Duration(d) => (
+                "run.duration",
+                d / dt,
+                format!("{d:e} s at dt = {dt:.4e} s"),
+            ),
+            Stop::Separated { max_steps, .. } => {
+                ("run.max_steps", max_steps as f64, format!("{max_steps}"))
+            }
+        };
+        if steps.is_nan() || steps > MAX_STEPS as f64 {
+            return Err(c.value_err(
+                key,
+                format!("{what} is {steps:.4e} time steps"),
+                format!(
+                    "a run of at most {:.0e} steps (duration <= {:.0e} x dt)",
+                    MAX_STEPS as f64, MAX_STEPS as f64
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Time step (s) of this scene.
@@ -431,6 +511,9 @@ fn material_and_model(c: &Ctx, doc: &Table) -> Result<(Material, ContactModel)> 
             "see the README, scene format",
         ));
     }
+    if let Err((field, msg, valid)) = material.check_for_model(&model) {
+        return Err(c.value_err(&join("material", field), msg, valid));
+    }
     Ok((material, model))
 }
 
@@ -470,34 +553,32 @@ fn parse_material(c: &Ctx, doc: &Table, base: Material) -> Result<Material> {
                 })?,
             };
             let p = "material";
-            if let Some(x) = c.f64_in(p, t, "radius", positive, "> 0 m")? {
+            // one physical range per field, shared with `Material::validate` (CLI flags)
+            let field = |key: &'static str| -> Result<Option<f64>> {
+                let x = c.f64_opt(p, t, key)?;
+                match x.map(|x| (x, Material::check_field(key, x))) {
+                    Some((x, Err(valid))) => {
+                        Err(c.value_err(&join(p, key), format!("{x:e} is out of range"), valid))
+                    }
+                    _ => Ok(x),
+                }
+            };
+            if let Some(x) = field("radius")? {
                 m.radius = x;
             }
-            if let Some(x) = c.f64_in(p, t, "density", positive, "> 0 kg/m^3")? {
+            if let Some(x) = field("density")? {
                 m.density = x;
             }
-            if let Some(x) = c.f64_in(
-                p,
-                t,
-                "surface_energy",
-                non_negative,
-                ">= 0 J/m^2 (one surface)",
-            )? {
+            if let Some(x) = field("surface_energy")? {
                 m.surface_energy = x;
             }
-            if let Some(x) = c.f64_in(p, t, "youngs_modulus", positive, "> 0 Pa")? {
+            if let Some(x) = field("youngs_modulus")? {
                 m.youngs_modulus = x;
             }
-            if let Some(x) = c.f64_in(
-                p,
-                t,
-                "poisson_ratio",
-                |v| v > -1.0 && v < 0.5,
-                "-1 < nu < 0.5",
-            )? {
+            if let Some(x) = field("poisson_ratio")? {
                 m.poisson_ratio = x;
             }
-            if let Some(x) = c.f64_in(p, t, "critical_rolling", positive, "> 0 m")? {
+            if let Some(x) = field("critical_rolling")? {
                 m.critical_rolling = x;
             }
             Ok(m)
@@ -823,9 +904,15 @@ fn parse_bodies(c: &Ctx, doc: &Table, material: &Material) -> Result<Vec<Body>> 
                 ))
             }
         };
-        let radius = c
-            .f64_in(&p, t, "radius", positive, "> 0 m")?
-            .unwrap_or(material.radius);
+        let radius = match c.f64_opt(&p, t, "radius")? {
+            Some(r) => {
+                Material::check_field("radius", r).map_err(|valid| {
+                    c.value_err(&join(&p, "radius"), format!("{r:e} is out of range"), valid)
+                })?;
+                r
+            }
+            None => material.radius,
+        };
         let (monomers, radius) = match from_file {
             None => (place(c, &p, t, monomers)?, radius),
             Some(agg) => {

@@ -59,7 +59,37 @@ pub fn max_break_distance(sys: &System) -> f64 {
     }
 }
 
-/// Stable time-step limit of a system (s) and the period it comes from.
+/// Worker threads accepted per available core ([`check_threads`]).
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// Check a worker-thread count: 1 ..= [`MAX_THREADS_PER_CORE`] × the cores of
+/// `std::thread::available_parallelism` (more threads than that only add contention; 100000
+/// would exhaust the process's memory in stacks). `name` is the flag in the message.
+pub fn check_threads(name: &str, threads: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = MAX_THREADS_PER_CORE * cores;
+    if (1..=max).contains(&threads) {
+        Ok(())
+    } else {
+        Err(Error::param(
+            name,
+            format!("{threads} threads"),
+            format!("1 <= threads <= {max} ({MAX_THREADS_PER_CORE} x the {cores} available cores)"),
+        ))
+    }
+}
+
+/// Stable time-step limit of a system (s) and the mode it comes from.
+///
+/// Per pair type and mode (normal, sliding, rolling, twisting):
+/// `DT_LIMIT_FRACTION × T × (sqrt(1 + ζ²) − ζ)`, T the undamped period ([`theory::periods`]) and
+/// ζ the damping ratio of the mode ([`theory::damping_ratios`], viscoelastic damping at 3 a0);
+/// the damping factor is the one of the central-difference stability limit
+/// ([`theory::damped_step_factor`]), so the undamped rule is kept (factor 1) and a heavily
+/// damped contact is limited by ≈ 0.39 × its relaxation time 2m/c. Measured: a head-on silica
+/// pair with `viscoelastic:1e-7` (c = 2.4e-3 kg/s at a0) stays stable at dt = 1.2e-12 s and
+/// blows up (v_out = 178 m/s from 0.1 m/s) at 2e-12 s, i.e. at 2m*/c(a0) = 1.0e-12 s; this rule
+/// gives 1.3e-13 s.
 pub fn dt_limit(sys: &System) -> (f64, String) {
     let mut best = (f64::INFINITY, String::new());
     let nt = sys.types.len();
@@ -73,26 +103,33 @@ pub fn dt_limit(sys: &System) -> (f64, String) {
             } else {
                 (&sys.materials[tb.material], tb.radius)
             };
-            let per = theory::periods(p, &sys.model, light.mass_of(r), light.inertia_of(r));
-            let fastest = per.fastest();
-            let which = if fastest == per.normal {
-                "normal"
-            } else if Some(fastest) == per.sliding {
-                "sliding"
-            } else if Some(fastest) == per.rolling {
-                "rolling"
-            } else {
-                "twisting"
-            };
-            let limit = theory::DT_LIMIT_FRACTION * fastest;
-            if limit < best.0 {
-                best = (
-                    limit,
-                    format!(
-                        "{} of the fastest ({which}) oscillation period {fastest:.4e} s",
-                        theory::DT_LIMIT_FRACTION
-                    ),
-                );
+            let (mass, inertia) = (light.mass_of(r), light.inertia_of(r));
+            let per = theory::periods(p, &sys.model, mass, inertia);
+            let z = theory::damping_ratios(p, &sys.model, mass, inertia, &per);
+            let modes = [
+                ("normal", Some(per.normal), z.normal),
+                ("sliding", per.sliding, z.sliding),
+                ("rolling", per.rolling, z.rolling),
+                ("twisting", per.twisting, z.twisting),
+            ];
+            for (which, period, zeta) in modes {
+                let Some(period) = period else { continue };
+                let factor = theory::damped_step_factor(zeta);
+                let limit = theory::DT_LIMIT_FRACTION * period * factor;
+                if limit < best.0 {
+                    let reason = if zeta > 0.0 {
+                        format!(
+                            "{} of the {which} oscillation period {period:.4e} s times the damping factor sqrt(1+zeta^2)-zeta = {factor:.4e} (damping ratio zeta = {zeta:.4e}; a damped contact needs dt well below its relaxation time 2m/c)",
+                            theory::DT_LIMIT_FRACTION
+                        )
+                    } else {
+                        format!(
+                            "{} of the fastest ({which}) oscillation period {period:.4e} s",
+                            theory::DT_LIMIT_FRACTION
+                        )
+                    };
+                    best = (limit, reason);
+                }
             }
         }
     }

@@ -205,3 +205,93 @@ fn run_without_energy_budget_moves_the_same_bits_and_writes_no_energy_csv() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("run.energy") && err.contains("true"), "{err}");
 }
+
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = dustmd(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?} was not refused");
+    let err = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` missing from: {err}");
+    }
+}
+
+/// Issue 13 item 1: viscoelastic T_vis = 1e-7 s (c = η a0 = 2.4e-3 kg/s) relaxes in
+/// 2m*/c = 1.0e-12 s. An explicit dt above the damped limit is refused with it, and the default
+/// dt is derived from it: the pair sticks instead of "bouncing" at 88.6 m/s.
+#[test]
+fn collide_damping_enters_the_stability_limit() {
+    refused(
+        &[
+            "collide",
+            "--velocity",
+            "0.1",
+            "--damping",
+            "viscoelastic:1e-7",
+            "--dt",
+            "1e-12",
+        ],
+        &["exceeds the stable limit 1.3334e-13 s", "damping ratio"],
+    );
+    // a short stick cap (0.05 normal periods) keeps the run at ~1e5 steps
+    let v = json(&[
+        "collide",
+        "--velocity",
+        "0.1",
+        "--damping",
+        "viscoelastic:1e-7",
+        "--stick-periods",
+        "0.05",
+        "--json",
+    ]);
+    assert_eq!(v["outcome"], "stick", "{v}");
+    assert!(v["dt"].as_f64().unwrap() < 1.3334e-13);
+    // the Seizinger preset (T_vis = 1.25e-11 s) keeps the dt of the sweeps, 2e-10 s
+    let v = json(&["collide", "--model", "wada", "--dt", "2e-10", "--json"]);
+    assert_eq!(v["outcome"], "stick");
+}
+
+/// Issue 13 item 4: absurd flags are refused with the valid range instead of hanging or
+/// running a meaningless collision.
+#[test]
+fn absurd_speeds_and_thread_counts_are_refused_with_the_range() {
+    refused(
+        &["collide", "--velocity", "1e-12"],
+        &[
+            "`velocity`",
+            "3.7145e11 steps",
+            "at most 1e9 steps",
+            "v >= ",
+        ],
+    );
+    for v in ["3e8", "1e300"] {
+        refused(
+            &["collide", "--velocity", v],
+            &["`velocity`", "|v| <= 4.5141e2 m/s", "sound speed"],
+        );
+    }
+    let scene =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/scenes/headon_force.toml");
+    let out = tempfile::tempdir().unwrap();
+    for t in ["0", "100000"] {
+        refused(
+            &[
+                "run",
+                scene.to_str().unwrap(),
+                "--out",
+                out.path().to_str().unwrap(),
+                "--threads",
+                t,
+            ],
+            &["`--threads`", "1 <= threads <= "],
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(out.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    refused(
+        &["collide", "--surface-energy", "0"],
+        &["--surface-energy", "JKR", "gamma > 0 J/m^2"],
+    );
+}

@@ -109,10 +109,52 @@ fn every_error_class_has_a_clear_message() {
             "separated_without_cap.toml",
             &["`run.max_steps`", "step cap"],
         ),
+        // issue 13 item 4: absurd values are refused with their physical range
+        (
+            "jkr_without_adhesion.toml",
+            &["`material.surface_energy`", "JKR", "gamma > 0 J/m^2"],
+        ),
+        (
+            "tiny_radius.toml",
+            &["`material.radius`", "1e-300", "1e-9 m <= r <= 1e-2 m"],
+        ),
+        (
+            "tiny_youngs_modulus.toml",
+            &[
+                "`material.youngs_modulus`",
+                "1e-300",
+                "1e3 Pa <= E <= 1e13 Pa",
+            ],
+        ),
+        (
+            "light_speed.toml",
+            &[
+                "`bodies[0].velocity`",
+                "3.0000e8 m/s",
+                "|v| <= 4.5141e2 m/s",
+                "sound speed",
+            ],
+        ),
+        (
+            "speed_1e300.toml",
+            &[
+                "`bodies[0].velocity`",
+                "1.0000e300 m/s",
+                "|v| <= 4.5141e2 m/s",
+            ],
+        ),
+        (
+            "endless_duration.toml",
+            &["`run.duration`", "1e300 s", "at most 1e12 steps"],
+        ),
     ];
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad_scenes");
     let fixtures = std::fs::read_dir(&dir).unwrap().count();
-    assert_eq!(fixtures, cases.len(), "every fixture has a case");
+    assert_eq!(
+        fixtures,
+        cases.len() + REFUSED_AT_RUN.len(),
+        "every fixture has a case"
+    );
     for (name, parts) in cases {
         let m = err(name);
         has(&m, parts);
@@ -123,4 +165,30 @@ fn every_error_class_has_a_clear_message() {
 fn missing_file_names_the_path() {
     let e = Scene::from_file(std::path::Path::new("/nonexistent/scene.toml")).unwrap_err();
     assert!(e.to_string().contains("/nonexistent/scene.toml"));
+}
+
+/// Fixtures that parse but that the engine refuses before the first step.
+const REFUSED_AT_RUN: &[&str] = &["constant_damping_large_dt.toml"];
+
+/// Issue 13 item 1: constant damping c = 1 kg/s on silica monomers relaxes in 2m*/c = 2.4e-15 s;
+/// dt = 1e-10 s used to pass the (undamped) period check and send the bodies from 0.05 to
+/// 4170 m/s. The refusal names the damped limit.
+#[test]
+fn constant_damping_with_a_large_dt_is_refused_with_the_damped_limit() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/bad_scenes")
+        .join(REFUSED_AT_RUN[0]);
+    let scene = Scene::from_file(&p).expect("the scene itself is valid");
+    let e = dustmd::experiment::run::run_scene(&scene, false, false)
+        .err()
+        .expect("dt 1e-10 s must be refused");
+    let m = e.to_string();
+    assert!(
+        matches!(e, dustmd::error::Error::TimeStepTooLarge { limit, .. } if limit < 2.4e-15),
+        "{m}"
+    );
+    has(
+        &m,
+        &["exceeds the stable limit 9.4156e-16 s", "damping ratio"],
+    );
 }

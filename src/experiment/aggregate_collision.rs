@@ -135,6 +135,9 @@ pub fn build(c: &AggregateCollision) -> Result<System> {
             "> 0 m/s",
         ));
     }
+    c.material
+        .check_speed(c.velocity)
+        .map_err(|valid| Error::param("velocity", format!("{:e} m/s", c.velocity), valid))?;
     let r = c.material.radius;
     let a = centred(&c.projectile, &c.orientation_projectile);
     let b = centred(&c.target, &c.orientation_target);
@@ -222,8 +225,22 @@ pub fn run_with_skin(
     let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     let total0 = e0.total();
     let t_rot_before = 0.0; // bodies start without spin
-    let approach = (2.0 * c.gap / c.velocity / c.dt).ceil() as u64 + 1000;
-    let cap_steps = approach + (c.time_cap / c.dt).ceil() as u64;
+    let approach_f = (2.0 * c.gap / c.velocity / c.dt).ceil() + 1000.0;
+    let cap_f = approach_f + (c.time_cap / c.dt).ceil();
+    let max_steps = crate::experiment::collide::MAX_COLLISION_STEPS;
+    if cap_f.is_nan() || cap_f > max_steps {
+        return Err(Error::param(
+            "velocity",
+            format!(
+                "{:e} m/s with gap {:e} m, dt {:.4e} s and time cap {:e} s allows {cap_f:.4e} steps",
+                c.velocity, c.gap, c.dt, c.time_cap
+            ),
+            format!(
+                "a run of at most {max_steps:.0e} steps (a larger speed or dt, or a smaller time cap)"
+            ),
+        ));
+    }
+    let cap_steps = cap_f as u64;
     let settle_steps = (c.settle_time / c.dt).ceil() as u64;
     let check = 10u64;
     let mut apart_for = 0u64;

@@ -16,6 +16,12 @@ use serde::Serialize;
 /// overlap δ_y = a_y²/R for Thornton–Ning).
 pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.005;
 
+/// Longest accepted monomer collision (steps): approach over the gap plus the stick cap.
+/// About 3e6 steps/s for a pair, so 1e9 steps is ~5 minutes; a run estimated longer (e.g.
+/// `--velocity 1e-12`, which needs 4e11 steps to close a 2e-11 m gap) is refused with the
+/// slowest speed that fits, instead of hanging.
+pub const MAX_COLLISION_STEPS: f64 = 1e9;
+
 /// Parameters of a two-monomer collision (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MonomerCollision {
@@ -128,6 +134,9 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
             "a relative speed > 0 m/s",
         ));
     }
+    c.material
+        .check_speed(c.velocity)
+        .map_err(|valid| Error::param("velocity", format!("{:e} m/s", c.velocity), valid))?;
     let r = c.material.radius;
     if !(c.impact_parameter.is_finite()
         && c.impact_parameter >= 0.0
@@ -167,8 +176,27 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     )
     .normal;
     let time_cap = c.stick_periods * period;
-    let cap_steps = (time_cap / dt).ceil() as u64;
-    let approach_steps = (c.gap / c.velocity / dt).ceil() as u64 + 10;
+    let (cap_f, approach_f) = (
+        (time_cap / dt).ceil(),
+        (c.gap / c.velocity / dt).ceil() + 10.0,
+    );
+    if (cap_f + approach_f).is_nan() || cap_f + approach_f > MAX_COLLISION_STEPS {
+        let v_min = c.gap / ((MAX_COLLISION_STEPS - cap_f).max(1.0) * dt);
+        return Err(Error::param(
+            "velocity",
+            format!(
+                "{:e} m/s with gap {:e} m, dt {dt:.4e} s and a stick cap of {time_cap:.4e} s needs {:.4e} steps",
+                c.velocity,
+                c.gap,
+                cap_f + approach_f
+            ),
+            format!(
+                "a run of at most {MAX_COLLISION_STEPS:.0e} steps: v >= {v_min:.4e} m/s at this gap and dt, a smaller --gap, or fewer --stick-periods"
+            ),
+        ));
+    }
+    let cap_steps = cap_f as u64;
+    let approach_steps = approach_f as u64;
     let e_before = sim.energy();
     let t_rot_before = e_before.kinetic_rotation;
     let mut rows = vec![];
