@@ -152,6 +152,10 @@ pub enum Command {
         /// Write an extended-XYZ trajectory DIR/dump.xyz (OVITO, ParaView) every N steps.
         #[arg(long)]
         dump_every: Option<u64>,
+        /// Refuse (exit 2, no files written) a run whose energy drift max |E(t) - E(0)|
+        /// exceeds 1e-2 of its unit (E_break for JKR); without it a warning goes to stderr.
+        #[arg(long)]
+        strict: bool,
     },
     /// Collide two silica monomers at a relative speed and report outcome and restitution.
     ///
@@ -235,6 +239,11 @@ pub enum Command {
         /// Steps between trajectory frames.
         #[arg(long, default_value_t = 1000)]
         dump_every: u64,
+        /// Refuse (exit 2, nothing printed or written) a collision whose energy drift
+        /// max |E(t) - E(0)| exceeds 1e-2 of its unit (E_break for monomers, K0 for
+        /// aggregates); without it a warning goes to stderr.
+        #[arg(long)]
+        strict: bool,
     },
     /// What accuracy costs in time: ladders of time steps (and Verlet skins) on a head-on
     /// monomer pair and an aggregate collision; errors of e, v_out and the largest tension
@@ -326,6 +335,11 @@ pub enum Command {
         /// [default: the number of cores].
         #[arg(long)]
         jobs: Option<usize>,
+        /// Stop the sweep (exit 2) at a run whose energy drift max |E(t) - E(0)| exceeds
+        /// 1e-2 K0; that run is not logged. Without it a warning goes to stderr and the row's
+        /// energy_drift_exceeded is true.
+        #[arg(long)]
+        strict: bool,
     },
     /// Write the LAMMPS or LIGGGHTS input deck of a scene (validation harness, issue 4).
     ///
@@ -622,6 +636,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             threads,
             json,
             dump_every,
+            strict,
         } => {
             crate::simulation::check_threads("--threads", threads)?;
             let sc = Scene::from_file(&scene)?;
@@ -632,14 +647,23 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 .context("building the thread pool")?;
             let res = pool
                 .install(|| {
-                    run::run_scene_with_dump(
+                    run::run_scene_checked(
                         &sc,
                         threads > 1,
                         !json,
                         dump_every.map(|n| (dump_path.as_path(), n)),
+                        strict,
                     )
                 })
                 .with_context(|| format!("running {}", scene.display()))?;
+            if let Some(w) = res
+                .summary
+                .energy_drift
+                .as_ref()
+                .and_then(|d| d.warning(&scene.display().to_string()))
+            {
+                eprintln!("{w}");
+            }
             let energy_csv = out.join("energy.csv");
             if res.summary.energy_final.is_some() {
                 output::write_csv(&energy_csv, &res.energy)?;
@@ -668,8 +692,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
                 match &s.energy_drift {
                     Some(d) => println!(
-                        "energy      drift {:.3e} E_break   fluctuation {:.3e} E_break",
-                        d.drift, d.fluctuation
+                        "energy      max |E(t)-E(0)| {:.3e} {u}   final {:.3e} {u}   slope {:.3e} {u}   fluctuation {:.3e} {u}",
+                        d.max_abs,
+                        d.final_drift,
+                        d.slope,
+                        d.fluctuation,
+                        u = d.unit
                     ),
                     None => println!("energy      not booked ([run] energy = false)"),
                 }
@@ -715,6 +743,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             channels,
             dump,
             dump_every,
+            strict,
         } => {
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
@@ -762,22 +791,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     }
                     None => nalgebra::UnitQuaternion::identity(),
                 };
-                let sys_dt = match dt {
-                    Some(dt) => dt,
-                    None => {
-                        let probe = crate::system::System::new(
-                            vec![material],
-                            vec![crate::system::ParticleType {
-                                radius: material.radius,
-                                material: 0,
-                            }],
-                            model,
-                            &[],
-                        );
-                        0.05 * crate::simulation::dt_limit(&probe).0
-                            / crate::theory::DT_LIMIT_FRACTION
-                    }
-                };
+                let sys_dt = dt.unwrap_or_else(|| {
+                    crate::experiment::aggregate_collision::default_dt(&material, &model, velocity)
+                });
                 let c = crate::experiment::aggregate_collision::AggregateCollision {
                     material,
                     model,
@@ -797,7 +813,10 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     parallel: false,
                     dump: dump.clone().map(|p| (p, dump_every)),
                 };
-                let r = crate::experiment::aggregate_collision::run(&c)?;
+                let r = crate::experiment::aggregate_collision::run_checked(&c, None, strict)?;
+                if let Some(w) = r.energy_drift.warning("the aggregate collision") {
+                    eprintln!("{w}");
+                }
                 if let Some(f) = &channels {
                     output::write_csv(f, &r.channels)?;
                 }
@@ -830,8 +849,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting
                     );
                     println!(
-                        "energy budget      K0 = {:.4e} J, drift {:.2e} K0; wall {:.1} s",
-                        r.initial_kinetic_energy, r.energy_drift_fraction, r.wall_time_s
+                        "energy budget      K0 = {:.4e} J, max |E(t)-E(0)| {:.2e} K0, final {:.2e} K0; wall {:.1} s",
+                        r.initial_kinetic_energy,
+                        r.energy_drift.max_abs,
+                        r.energy_drift.final_drift,
+                        r.wall_time_s
                     );
                 }
                 return Ok(ExitCode::SUCCESS);
@@ -846,6 +868,10 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 stick_periods,
             };
             let r = collide::collide(&c)?;
+            r.energy_drift.check("the monomer collision", strict)?;
+            if let Some(w) = r.energy_drift.warning("the monomer collision") {
+                eprintln!("{w}");
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
@@ -866,7 +892,14 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     "dissipated         hysteresis {:.4e} J, damping {:.4e} J, sliding {:.4e} J, rolling {:.4e} J, twisting {:.4e} J, stiffness change {:.4e} J",
                     d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting, d.stiffness_change
                 );
-                println!("energy drift       {:.3e} E_break", r.energy_drift);
+                let d = &r.energy_drift;
+                println!(
+                    "energy drift       max |E(t)-E(0)| {:.3e} {u}, final {:.3e} {u}, slope {:.3e} {u}",
+                    d.max_abs,
+                    d.final_drift,
+                    d.slope,
+                    u = d.unit
+                );
                 let tn_closed_form = matches!(
                     model.normal,
                     Normal::ThorntonNing {
@@ -1010,6 +1043,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             shard,
             resume,
             jobs,
+            strict,
         } => {
             use crate::experiment::sweep;
             let rows = match merge {
@@ -1038,6 +1072,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         shard,
                         resume,
                         jobs,
+                        strict,
                     };
                     let rows = sweep::run(&spec, &out, &opts)?;
                     (rows, spec, out, shard.is_none())

@@ -45,6 +45,18 @@ pub enum Error {
         quantity: &'static str,
     },
 
+    /// The energy budget drifted beyond its threshold and the caller asked to refuse that
+    /// (`--strict`).
+    #[error(
+        "energy budget of {what}: max |E(t) - E(0)| = {max_abs:.4e} {unit} exceeds the threshold {threshold:e} {unit} (refused by --strict; nothing written); reduce dt"
+    )]
+    EnergyDrift {
+        what: String,
+        max_abs: f64,
+        unit: String,
+        threshold: f64,
+    },
+
     /// Input/output error with the path involved.
     #[error("{path}: {source}")]
     Io {

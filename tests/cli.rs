@@ -295,3 +295,175 @@ fn absurd_speeds_and_thread_counts_are_refused_with_the_range() {
         &["--surface-energy", "JKR", "gamma > 0 J/m^2"],
     );
 }
+
+fn drift_keys(v: &serde_json::Value) -> Vec<String> {
+    let mut k: Vec<String> = v["energy_drift"]
+        .as_object()
+        .unwrap_or_else(|| panic!("no energy_drift object in {v}"))
+        .keys()
+        .cloned()
+        .collect();
+    k.sort();
+    k
+}
+
+/// Issue 13 item 3: a stuck pair at dt = 1.3e-9 s (just under the stable limit) whose budget
+/// swings by 8e-2 E_break had a fitted-slope drift of 1.4e-3 and passed silently; max |E(t) −
+/// E(0)| catches it: a warning on stderr, `exceeded` in the JSON, a refusal with --strict.
+#[test]
+fn collide_energy_drift_catches_growth_and_strict_refuses() {
+    let args = ["collide", "--dt", "1.3e-9", "--velocity", "0.01", "--json"];
+    let out = dustmd(&args);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let d = &v["energy_drift"];
+    assert_eq!(v["outcome"], "stick");
+    assert_eq!(d["unit"], "E_break");
+    assert!(d["slope"].as_f64().unwrap().abs() < 1e-2, "{d}");
+    assert!(d["max_abs"].as_f64().unwrap() > 5e-2, "{d}");
+    assert_eq!(d["exceeded"], true);
+    assert_eq!(d["threshold"].as_f64(), Some(1e-2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: energy budget of the monomer collision"),
+        "{err}"
+    );
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    let out = dustmd(&strict);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty(), "nothing printed");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("refused by --strict"));
+    // a resolved collision stays quiet
+    let out = dustmd(&["collide", "--json"]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["energy_drift"]["exceeded"], false);
+}
+
+/// Issue 13 item 3: the aggregate default dt bounds the motion per step at the impact speed
+/// (0.5 δ_c/v): at 10 m/s two 30-monomer BPCA bodies drifted by 2.9e-2 K0 with the old
+/// period-only default (5.384e-10 s); the new default keeps 3e-5 K0. The explicit old dt warns,
+/// and with --strict is refused without writing the channels or the dump. Every command reports
+/// the same `energy_drift` object.
+#[test]
+fn aggregate_collide_default_dt_scales_with_speed_and_strict_refuses_drift() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    for (f, seed) in [("p.agg", "1"), ("t.agg", "2")] {
+        let o = dustmd(&[
+            "generate",
+            "bpca",
+            "--monomers",
+            "30",
+            "--seed",
+            seed,
+            "--out",
+            &p(f),
+        ]);
+        assert!(o.status.success());
+    }
+    let base = [
+        "collide",
+        "--projectile",
+        &p("p.agg"),
+        "--target",
+        &p("t.agg"),
+        "--velocity",
+        "10",
+    ];
+    let mut a = base.to_vec();
+    a.push("--json");
+    let out = dustmd(&a);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+    let agg: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // 0.5 δ_c / v, δ_c = 1.372487e-10 m
+    assert!((agg["dt"].as_f64().unwrap() / (0.5 * 1.372487e-10 / 10.0) - 1.0).abs() < 1e-6);
+    assert_eq!(agg["energy_drift"]["unit"], "K0");
+    assert_eq!(agg["energy_drift"]["exceeded"], false);
+    assert!(agg["energy_drift"]["max_abs"].as_f64().unwrap() < 1e-3);
+    let mut old = base.to_vec();
+    old.extend(["--dt", "5.384e-10", "--json"]);
+    let out = dustmd(&old);
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("warning: energy budget of the aggregate collision"));
+    let mut strict = old.clone();
+    let (ch, dump) = (p("channels.csv"), p("dump.xyz"));
+    strict.extend(["--strict", "--channels", &ch, "--dump", &dump]);
+    let out = dustmd(&strict);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let left: Vec<_> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "only the two aggregates remain: {left:?}");
+    // the same object in monomer collide and run
+    let mono = json(&["collide", "--json"]);
+    assert_eq!(drift_keys(&mono), drift_keys(&agg));
+    let scene =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/scenes/headon_force.toml");
+    let run_out = d.path().join("run");
+    let run = json(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        run_out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(drift_keys(&run), drift_keys(&agg));
+    assert_eq!(
+        drift_keys(&run),
+        [
+            "energy_scale",
+            "exceeded",
+            "final",
+            "fluctuation",
+            "max_abs",
+            "slope",
+            "threshold",
+            "unit"
+        ]
+    );
+}
+
+/// Issue 13 item 3: `run` warns on a drifting budget and `--strict` refuses it with no file
+/// written (not even the dump). The head-on pair of headon_force.toml at 0.01 m/s with
+/// dt = 1.2e-9 s sticks with a budget swing of 0.1 E_break.
+#[test]
+fn run_warns_on_energy_drift_and_strict_writes_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    let scene = d.path().join("coarse.toml");
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/scenes/headon_force.toml"),
+    )
+    .unwrap()
+    .replace("dt = 2e-12", "dt = 1.2e-9")
+    .replace("0.05, 0.0, 0.0", "0.005, 0.0, 0.0");
+    std::fs::write(&scene, text).unwrap();
+    let (s, lax, strict) = (
+        scene.to_str().unwrap(),
+        d.path().join("lax"),
+        d.path().join("strict"),
+    );
+    let out = dustmd(&["run", s, "--out", lax.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warning: energy budget of"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["energy_drift"]["exceeded"], true, "{v}");
+    let out = dustmd(&[
+        "run",
+        s,
+        "--out",
+        strict.to_str().unwrap(),
+        "--json",
+        "--strict",
+        "--dump-every",
+        "100",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("refused by --strict"));
+    let left = std::fs::read_dir(&strict).map_or(0, |r| r.count());
+    assert_eq!(left, 0, "files left in {}", strict.display());
+}

@@ -138,3 +138,55 @@ fn resume_after_a_killed_sweep_gives_the_same_csv() {
     // nothing duplicated in the log either
     assert_eq!(read(&log).lines().count(), 13);
 }
+
+/// Issue 13 item 3: a sweep run whose energy budget drifts warns (stderr, energy_drift_*
+/// columns) and `--strict` stops the sweep without logging it. Two 40-monomer lattice bodies at
+/// 10 m/s with dt 2e-10 s (29 δ_c per step) drift by more than 1e-2 K0.
+#[test]
+fn sweep_rows_carry_the_energy_drift_and_strict_refuses_a_drifting_run() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = d.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        SPEC.replace("velocities = [0.05, 0.2, 0.5]", "velocities = [10.0]")
+            .replace("samples = 2", "samples = 1")
+            .replace("orientations = 2", "orientations = 1")
+            .replace("windows = [[0.05, 0.5]]", "windows = [[5.0, 20.0]]"),
+    )
+    .unwrap();
+    let s = spec.to_str().unwrap();
+    let lax = d.path().join("lax");
+    let o = dustmd(&["sweep", s, "--out", lax.to_str().unwrap(), "--jobs", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: energy budget of sweep run s0-o0-v0"),
+        "{err}"
+    );
+    let csv = read(&lax.join("runs.csv"));
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |k: &str| {
+        row[header
+            .iter()
+            .position(|h| *h == k)
+            .unwrap_or_else(|| panic!("{k}"))]
+    };
+    assert_eq!(col("energy_drift_unit"), "K0");
+    assert_eq!(col("energy_drift_exceeded"), "true");
+    assert!(col("energy_drift_max_abs").parse::<f64>().unwrap() > 1e-2);
+    assert_eq!(col("energy_drift_threshold").parse::<f64>().unwrap(), 1e-2);
+    let strict = d.path().join("strict");
+    let o = dustmd(&["sweep", s, "--out", strict.to_str().unwrap(), "--strict"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("sweep run s0-o0-v0") && err.contains("--strict"),
+        "{err}"
+    );
+    assert!(!strict.join("runs.csv").exists());
+    assert!(
+        !strict.join("runs.log.csv").exists(),
+        "the refused run is not logged"
+    );
+}

@@ -656,7 +656,7 @@ fn pair_sample(c: &PairCase, dt: f64) -> Result<PairSample> {
         s.e.push(r.e);
         s.v_out.push(r.v_out);
         s.tension.push(r.max_tensile_force);
-        s.drift.push(r.energy_drift);
+        s.drift.push(r.energy_drift.slope);
     }
     let n = c.phases as f64;
     s.wall /= n;
@@ -865,7 +865,7 @@ pub fn run_aggregate(c: &AggregateCase, progress: &mut dyn FnMut(&str)) -> Resul
             v_out_error: rel(r.e_v, ev_ref),
             max_tensile_force: r.max_tensile_force,
             max_tensile_force_error: rel(r.max_tensile_force, f_ref),
-            drift: r.energy_drift_fraction,
+            drift: r.energy_drift.final_drift,
             neighbor_builds: r.neighbor_builds,
             change_vs_default_skin: (*knob == "skin").then(|| change(r.e, r.max_tensile_force)),
         })

@@ -3,6 +3,7 @@
 
 use crate::contact::ContactModel;
 use crate::error::{Error, Result};
+use crate::experiment::run::{DriftTracker, EnergyDrift};
 use crate::fragments::{self, Classification, OutcomeThresholds};
 use crate::material::Material;
 use crate::observe::Dissipation;
@@ -11,6 +12,36 @@ use crate::system::{ParticleSpec, ParticleType, System};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
+
+/// Motion per step at the impact speed allowed by the default dt of an aggregate collision, in
+/// units of δ_c (δ_y for Thornton–Ning): `dt <= 0.5 δ_c / v`. The monomer rule
+/// ([`crate::experiment::collide::DT_PER_CRITICAL_OVERLAP`], 0.005) is set for the break error
+/// of e; for aggregates the budget is what degrades first. Measured on two 100-monomer BPCA
+/// aggregates (JKR, final drift in K0): 10 m/s: 5.4e-10 s (the old period-only default,
+/// 39 δ_c per step) −6.1e-2, 1.4e-10 s −8.9e-4, 6.9e-12 s (0.5 δ_c/v) 2.4e-5; 1 m/s: 1.4e-10 s
+/// 4.4e-3, 6.9e-11 s (0.5 δ_c/v) 1.9e-3; 100 m/s: 5.4e-10 s −1.8e-1, 5e-12 s 2.1e-6.
+pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.5;
+
+/// Default time step (s) of an aggregate collision at relative speed v (m/s):
+/// `min(AGGREGATE_DT_PERIOD_FRACTION × fastest period, DT_PER_CRITICAL_OVERLAP × δ_c / v)`
+/// (the period part is [`crate::experiment::accuracy::aggregate_default_dt`]).
+pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
+    let by_period = crate::experiment::accuracy::aggregate_default_dt(material, model);
+    let p = crate::contact::PairParams::new(
+        crate::material::PairProperties::same(material),
+        material.poisson_ratio,
+        model,
+    );
+    let dc = match model.normal {
+        crate::contact::Normal::ThorntonNing { .. } => p.thornton_ning.yield_overlap,
+        _ => p.jkr.critical_overlap,
+    };
+    if velocity > 0.0 && dc > 0.0 {
+        by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
+    } else {
+        by_period
+    }
+}
 
 /// Parameters of one aggregate collision (SI).
 #[derive(Debug, Clone)]
@@ -81,7 +112,8 @@ pub struct AggregateCollisionResult {
     pub time_cap: f64,
     pub dissipated: Dissipation,
     pub initial_kinetic_energy: f64,
-    pub energy_drift_fraction: f64,
+    /// Drift of the energy budget K + U + D in units of K0 (sampled every step).
+    pub energy_drift: EnergyDrift,
     pub channels: Vec<ChannelSample>,
     pub wall_time_s: f64,
     /// Largest tensile normal force on any contact during the run (N).
@@ -197,6 +229,17 @@ pub fn run_with_skin(
     c: &AggregateCollision,
     skin: Option<f64>,
 ) -> Result<AggregateCollisionResult> {
+    run_checked(c, skin, false)
+}
+
+/// As [`run_with_skin`]; with `strict`, a drift above
+/// [`crate::experiment::run::DRIFT_THRESHOLD`] K0 is an [`Error::EnergyDrift`] and the dump is
+/// not kept.
+pub fn run_checked(
+    c: &AggregateCollision,
+    skin: Option<f64>,
+    strict: bool,
+) -> Result<AggregateCollisionResult> {
     let start = Instant::now();
     let sys = build(c)?;
     let mut sim = Simulation::new(
@@ -224,6 +267,7 @@ pub fn run_with_skin(
     let e0 = sim.energy();
     let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     let total0 = e0.total();
+    let mut tracker = DriftTracker::new(sim.time, total0);
     let t_rot_before = 0.0; // bodies start without spin
     let approach_f = (2.0 * c.gap / c.velocity / c.dt).ceil() + 1000.0;
     let cap_f = approach_f + (c.time_cap / c.dt).ceil();
@@ -265,6 +309,7 @@ pub fn run_with_skin(
     };
     while sim.step < cap_steps {
         sim.step()?;
+        tracker.push(sim.time, sim.energy().total());
         max_tension = max_tension.max(sim.last.max_tension);
         if sim.last.made > 0 || sim.last.broken > 0 {
             last_change = sim.step;
@@ -322,6 +367,11 @@ pub fn run_with_skin(
     if c.record_every > 0 {
         record(&sim, &mut channels);
     }
+    let energy_drift = tracker.finish(k0, "K0");
+    energy_drift.check(
+        &format!("the aggregate collision at {:e} m/s", c.velocity),
+        strict,
+    )?;
     if let Some((mut d, _)) = dump {
         d.frame(&sim.system.particles, sim.step, sim.time)?;
         d.finish()?;
@@ -342,7 +392,6 @@ pub fn run_with_skin(
         let r = fragments::restitution(&a, &b, c.velocity, t_rot_before, mu);
         (e_v, e, v_eff) = (r.e_v, r.e, r.v_eff);
     }
-    let total = sim.energy().total();
     Ok(AggregateCollisionResult {
         outcome: outcome.name().to_string(),
         fragment_sizes: sizes,
@@ -361,7 +410,7 @@ pub fn run_with_skin(
         time_cap: c.time_cap,
         dissipated: sim.dissipated,
         initial_kinetic_energy: k0,
-        energy_drift_fraction: (total - total0) / k0,
+        energy_drift,
         channels,
         wall_time_s: start.elapsed().as_secs_f64(),
         max_tensile_force: max_tension.max(0.0),

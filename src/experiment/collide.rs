@@ -2,7 +2,7 @@
 
 use crate::contact::{ContactModel, Normal};
 use crate::error::{Error, Result};
-use crate::experiment::run::{drift, energy_scale, DriftReport, EnergyRow};
+use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
 use crate::material::Material;
 use crate::observe::{Dissipation, EnergyBudget};
 use crate::simulation::{dt_limit, RunOptions, Simulation};
@@ -78,9 +78,9 @@ pub struct CollisionResult {
     /// Simulated-time cap for sticking (s after first contact).
     pub time_cap: f64,
     pub impact_parameter: f64,
-    /// Energy drift over the run (least-squares slope × duration / E_break).
-    pub energy_drift: f64,
-    pub energy_drift_report: DriftReport,
+    /// Drift of the energy budget K + U + D, in E_break for JKR (|E(0)| otherwise), every
+    /// step from the start; `exceeded` above [`crate::experiment::run::DRIFT_THRESHOLD`].
+    pub energy_drift: EnergyDrift,
     /// Dissipated energy per channel at the end (J).
     pub dissipated: Dissipation,
     pub energy_final: EnergyBudget,
@@ -206,8 +206,14 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     let mut first_contact: Option<u64> = None;
     let mut broken_at: Option<u64> = None;
     let mut outcome = "stick";
+    let e0 = e_before.total();
+    let mut max_dev: f64 = 0.0;
     loop {
         sim.step()?;
+        let dev = (sim.energy().total() - e0).abs();
+        if !max_dev.is_nan() && (dev.is_nan() || dev > max_dev) {
+            max_dev = dev;
+        }
         let live = sim.last.active > 0;
         if live {
             max_tension = max_tension.max(sim.last.max_tension);
@@ -265,7 +271,12 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         &sim.energy(),
         sim.last.active,
     ));
-    let dr = drift(&rows, scale);
+    let dr = EnergyDrift::new(
+        &drift(&rows, scale),
+        max_dev,
+        sim.energy().total() - e0,
+        energy_unit(&sim),
+    );
     Ok(CollisionResult {
         outcome: outcome.to_string(),
         v_in: c.velocity,
@@ -279,8 +290,7 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         dt,
         time_cap,
         impact_parameter: c.impact_parameter,
-        energy_drift: dr.drift,
-        energy_drift_report: dr,
+        energy_drift: dr,
         dissipated: sim.dissipated,
         energy_final: sim.energy(),
     })

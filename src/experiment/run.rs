@@ -87,6 +87,177 @@ pub fn drift(rows: &[EnergyRow], energy_scale: f64) -> DriftReport {
     }
 }
 
+/// Fraction of the energy unit above which the drift of a budget warns (stderr and
+/// `energy_drift.exceeded`) and `--strict` refuses the result: 1 % of E_break (one contact's
+/// break energy) for JKR, of K0 for aggregate collisions, of |E(0)| otherwise. A converged run
+/// stays orders of magnitude below (2e-6 K0 at 100 m/s with dt = 3.6 δ_c/v; 5e-8 E_break for a
+/// resolved pair).
+pub const DRIFT_THRESHOLD: f64 = 1e-2;
+
+/// Drift of an energy budget K + U + D, in one unit, as every command reports it
+/// (`energy_drift` in JSON; flattened to `energy_drift_*` columns in the sweep CSVs).
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct EnergyDrift {
+    /// max over the samples of |E(t) − E(0)| / unit: catches growth that a fitted slope misses.
+    pub max_abs: f64,
+    /// (E(end) − E(0)) / unit.
+    #[serde(rename = "final")]
+    pub final_drift: f64,
+    /// Least-squares slope of E(t) times the sampled duration / unit.
+    pub slope: f64,
+    /// Peak-to-peak E over the samples / unit.
+    pub fluctuation: f64,
+    /// Name of the unit: "E_break" (JKR break energy of the first pair type), "K0" (initial
+    /// kinetic energy) or "E0" (|initial total energy|).
+    pub unit: &'static str,
+    /// Value of the unit (J).
+    pub energy_scale: f64,
+    /// [`DRIFT_THRESHOLD`] (in the unit).
+    pub threshold: f64,
+    /// `max_abs > threshold` (or not finite).
+    pub exceeded: bool,
+}
+
+impl EnergyDrift {
+    /// From the slope/fluctuation figures of [`drift`] and the extreme and final deviations (J).
+    pub fn new(report: &DriftReport, max_abs_j: f64, final_j: f64, unit: &'static str) -> Self {
+        let scale = report.energy_scale;
+        let max_abs = max_abs_j / scale;
+        EnergyDrift {
+            max_abs,
+            final_drift: final_j / scale,
+            slope: report.drift,
+            fluctuation: report.fluctuation,
+            unit,
+            energy_scale: scale,
+            threshold: DRIFT_THRESHOLD,
+            exceeded: max_abs.is_nan() || max_abs > DRIFT_THRESHOLD,
+        }
+    }
+
+    /// From energy rows (the first is E(0)).
+    pub fn of_rows(rows: &[EnergyRow], energy_scale: f64, unit: &'static str) -> Self {
+        let e0 = rows.first().map_or(0.0, |r| r.total);
+        let max_abs = rows
+            .iter()
+            .map(|r| (r.total - e0).abs())
+            .fold(0.0, |m: f64, d| {
+                if m.is_nan() || d.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(d)
+                }
+            });
+        let final_j = rows.last().map_or(0.0, |r| r.total - e0);
+        EnergyDrift::new(&drift(rows, energy_scale), max_abs, final_j, unit)
+    }
+
+    /// The warning line for stderr when the threshold is exceeded (`what` names the run).
+    pub fn warning(&self, what: &str) -> Option<String> {
+        self.exceeded.then(|| {
+            format!(
+                "warning: energy budget of {what}: max |E(t) - E(0)| = {:.4e} {} exceeds {:e} {} (final {:.4e} {}): the result is not converged; reduce dt (--strict refuses it)",
+                self.max_abs, self.unit, self.threshold, self.unit, self.final_drift, self.unit
+            )
+        })
+    }
+
+    /// `Err` when the threshold is exceeded and `strict` is set.
+    pub fn check(&self, what: &str, strict: bool) -> Result<()> {
+        if strict && self.exceeded {
+            return Err(crate::error::Error::EnergyDrift {
+                what: what.to_string(),
+                max_abs: self.max_abs,
+                unit: self.unit.to_string(),
+                threshold: self.threshold,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Online figures of an energy series for runs that keep no rows (aggregate collisions):
+/// E(0), max |E − E(0)|, min/max and the least-squares sums of E(t) − E(0).
+#[derive(Debug, Clone, Copy)]
+pub struct DriftTracker {
+    e0: f64,
+    n: f64,
+    st: f64,
+    sy: f64,
+    stt: f64,
+    sty: f64,
+    lo: f64,
+    hi: f64,
+    max_abs: f64,
+    first_t: f64,
+    last: (f64, f64),
+}
+
+impl DriftTracker {
+    /// Start at time t0 (s) with total energy e0 (J).
+    pub fn new(t0: f64, e0: f64) -> Self {
+        let mut d = DriftTracker {
+            e0,
+            n: 0.0,
+            st: 0.0,
+            sy: 0.0,
+            stt: 0.0,
+            sty: 0.0,
+            lo: 0.0,
+            hi: 0.0,
+            max_abs: 0.0,
+            first_t: t0,
+            last: (t0, e0),
+        };
+        d.push(t0, e0);
+        d
+    }
+
+    /// Add the total energy e (J) at time t (s).
+    pub fn push(&mut self, t: f64, e: f64) {
+        let y = e - self.e0;
+        let x = t - self.first_t;
+        self.n += 1.0;
+        self.st += x;
+        self.sy += y;
+        self.stt += x * x;
+        self.sty += x * y;
+        self.lo = self.lo.min(y);
+        self.hi = self.hi.max(y);
+        let a = y.abs();
+        // a NaN is kept (it marks the drift exceeded)
+        if !self.max_abs.is_nan() && (a.is_nan() || a > self.max_abs) {
+            self.max_abs = a;
+        }
+        self.last = (t, e);
+    }
+
+    /// The drift in a unit of `energy_scale` J named `unit`.
+    pub fn finish(&self, energy_scale: f64, unit: &'static str) -> EnergyDrift {
+        let den = self.n * self.stt - self.st * self.st;
+        let slope = if self.n >= 2.0 && den > 0.0 {
+            (self.n * self.sty - self.st * self.sy) / den
+        } else {
+            0.0
+        };
+        let span = self.last.0 - self.first_t;
+        let report = DriftReport {
+            energy_scale,
+            drift: slope * span / energy_scale,
+            fluctuation: (self.hi - self.lo) / energy_scale,
+        };
+        EnergyDrift::new(&report, self.max_abs, self.last.1 - self.e0, unit)
+    }
+}
+
+/// Name of the unit of [`energy_scale`]: "E_break" for JKR, "E0" otherwise.
+pub fn energy_unit(sim: &Simulation) -> &'static str {
+    match sim.system.model.normal {
+        Normal::Jkr { .. } => "E_break",
+        Normal::Hertz | Normal::ThorntonNing { .. } => "E0",
+    }
+}
+
 /// Energy scale of a simulation (J).
 pub fn energy_scale(sim: &Simulation) -> f64 {
     match sim.system.model.normal {
@@ -120,7 +291,7 @@ pub struct RunSummary {
     /// books no energy (`[run] energy = false`).
     pub energy_initial: Option<EnergyBudget>,
     pub energy_final: Option<EnergyBudget>,
-    pub energy_drift: Option<DriftReport>,
+    pub energy_drift: Option<EnergyDrift>,
     /// Largest tensile normal force seen on any contact (N).
     pub max_tensile_force: f64,
     /// Largest overlap seen (m).
@@ -151,6 +322,18 @@ pub fn run_scene_with_dump(
     parallel: bool,
     progress: bool,
     dump: Option<(&std::path::Path, u64)>,
+) -> Result<RunResult> {
+    run_scene_checked(scene, parallel, progress, dump, false)
+}
+
+/// As [`run_scene_with_dump`]; with `strict`, a run whose energy drift exceeds
+/// [`DRIFT_THRESHOLD`] is an [`crate::error::Error::EnergyDrift`] and its dump is not kept.
+pub fn run_scene_checked(
+    scene: &Scene,
+    parallel: bool,
+    progress: bool,
+    dump: Option<(&std::path::Path, u64)>,
+    strict: bool,
 ) -> Result<RunResult> {
     let start = Instant::now();
     let dt = scene.time_step();
@@ -254,6 +437,11 @@ pub fn run_scene_with_dump(
             }
         }
     }
+    let energy_drift = book.then(|| EnergyDrift::of_rows(&rows, scale, energy_unit(&sim)));
+    if let Some(d) = &energy_drift {
+        // before the dump is renamed into place: a refused run leaves no file
+        d.check(&scene.source.display().to_string(), strict)?;
+    }
     if let Some((d, _)) = dump {
         d.finish()?;
     }
@@ -279,7 +467,7 @@ pub fn run_scene_with_dump(
         stopped_by: stopped_by.to_string(),
         energy_initial: book.then_some(energy_initial),
         energy_final: book.then(|| sim.energy()),
-        energy_drift: book.then(|| drift(&rows, scale)),
+        energy_drift,
         max_tensile_force: max_tension.max(0.0),
         max_overlap,
         contacts_live: sim.last.active,

@@ -106,7 +106,16 @@ pub struct RunRow {
     pub dissipated_twisting: f64,
     pub dissipated_stiffness_change: f64,
     pub initial_kinetic_energy: f64,
-    pub energy_drift_fraction: f64,
+    /// The `energy_drift` object of the run ([`crate::experiment::run::EnergyDrift`], in K0),
+    /// flattened to columns.
+    pub energy_drift_max_abs: f64,
+    pub energy_drift_final: f64,
+    pub energy_drift_slope: f64,
+    pub energy_drift_fluctuation: f64,
+    pub energy_drift_unit: String,
+    pub energy_drift_energy_scale: f64,
+    pub energy_drift_threshold: f64,
+    pub energy_drift_exceeded: bool,
 }
 
 /// One row of summary.csv (per velocity).
@@ -417,6 +426,9 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Concurrent runs (each run single-threaded, so results do not depend on it).
     pub jobs: usize,
+    /// Refuse a run whose energy drift exceeds the threshold: the sweep stops with an error
+    /// and that run is not logged (the log keeps the complete rows before it).
+    pub strict: bool,
 }
 
 const LOG: &str = "runs.log.csv";
@@ -491,7 +503,14 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
         dissipated_twisting: d.twisting,
         dissipated_stiffness_change: d.stiffness_change,
         initial_kinetic_energy: r.initial_kinetic_energy,
-        energy_drift_fraction: r.energy_drift_fraction,
+        energy_drift_max_abs: r.energy_drift.max_abs,
+        energy_drift_final: r.energy_drift.final_drift,
+        energy_drift_slope: r.energy_drift.slope,
+        energy_drift_fluctuation: r.energy_drift.fluctuation,
+        energy_drift_unit: r.energy_drift.unit.to_string(),
+        energy_drift_energy_scale: r.energy_drift.energy_scale,
+        energy_drift_threshold: r.energy_drift.threshold,
+        energy_drift_exceeded: r.energy_drift.exceeded,
     }
 }
 
@@ -583,7 +602,23 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
     std::fs::create_dir_all(&channels_dir).map_err(|e| Error::io(&channels_dir, e))?;
     let run_one = |key: &RunKey| -> Result<()> {
         let c = spec.collision(key, false)?;
-        let r = aggregate_collision::run(&c)?;
+        let r = aggregate_collision::run_checked(&c, None, opts.strict).map_err(|e| match e {
+            Error::EnergyDrift {
+                max_abs,
+                unit,
+                threshold,
+                ..
+            } => Error::EnergyDrift {
+                what: format!("sweep run {}", key.name()),
+                max_abs,
+                unit,
+                threshold,
+            },
+            e => e,
+        })?;
+        if let Some(w) = r.energy_drift.warning(&format!("sweep run {}", key.name())) {
+            eprintln!("{w}");
+        }
         write_csv(
             &channels_dir.join(format!("{}.csv", key.name())),
             &r.channels,
