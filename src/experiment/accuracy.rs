@@ -870,12 +870,14 @@ pub fn run_aggregate(c: &AggregateCase, progress: &mut dyn FnMut(&str)) -> Resul
             change_vs_default_skin: (*knob == "skin").then(|| change(r.e, r.max_tensile_force)),
         })
         .collect();
-    let default_dt = aggregate_default_dt(&c.material, &c.model);
+    let by_period = aggregate_default_dt(&c.material, &c.model);
+    let default_dt = aggregate_collision::default_dt(&c.material, &c.model, c.velocity);
     let (limit, reason) = stability_limit(&c.material, &c.model);
     let monomer_rule = collide::default_dt(&c.material, &c.model, c.velocity);
     let rule = format!(
-        "collide --projectile/--target: {AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {default_dt:.3e} s (stable limit {limit:.3e} s: {reason}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
+        "collide --projectile/--target: min({AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {by_period:.3e} s, {} × δ_c/v) = {default_dt:.3e} s (stable limit {limit:.3e} s: {reason}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
         limit / theory::DT_LIMIT_FRACTION,
+        aggregate_collision::DT_PER_CRITICAL_OVERLAP,
         (c.dt_max / monomer_rule).log2()
     );
     let order = orders(&rungs, true);
