@@ -747,8 +747,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
-                if !(g.is_finite() && g >= 0.0) {
-                    bail!("--surface-energy {g}: must be >= 0 J/m^2 (one surface)");
+                if let Err(valid) = Material::check_field("surface_energy", g) {
+                    bail!("--surface-energy {g}: out of range (valid: {valid})");
                 }
                 material.surface_energy = g;
             }

@@ -502,3 +502,46 @@ pub fn bodies_apart(sim: &Simulation, a: &[usize], b: &[usize]) -> bool {
     let (_, xb, vb) = centre_of_mass(p, b);
     (xa - xb).dot(&(va - vb)) > 0.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observe::EnergyBudget;
+
+    fn rows(totals: &[f64]) -> Vec<EnergyRow> {
+        totals
+            .iter()
+            .enumerate()
+            .map(|(k, &e)| {
+                let b = EnergyBudget {
+                    kinetic_translation: e,
+                    ..Default::default()
+                };
+                EnergyRow::new(k as u64, k as f64 * 1e-9, &b, 0)
+            })
+            .collect()
+    }
+
+    /// Issue 13 item 3: an excursion that returns (the fitted slope sees almost nothing) is
+    /// caught by max_abs; the online tracker of the aggregate runs agrees with the rows.
+    #[test]
+    fn max_abs_catches_an_excursion_the_slope_misses() {
+        let series = [1.0, 1.0, 5.3, 1.0, 1.0];
+        let r = rows(&series);
+        let d = EnergyDrift::of_rows(&r, 1.0, "K0");
+        assert!(d.slope.abs() < DRIFT_THRESHOLD, "{d:?}");
+        assert!((d.max_abs - 4.3).abs() < 1e-12 && d.exceeded, "{d:?}");
+        assert_eq!(d.final_drift, 0.0);
+        let mut t = DriftTracker::new(0.0, series[0]);
+        for (k, &e) in series.iter().enumerate().skip(1) {
+            t.push(k as f64 * 1e-9, e);
+        }
+        let o = t.finish(1.0, "K0");
+        assert_eq!(o.max_abs, d.max_abs);
+        assert_eq!(o.fluctuation, d.fluctuation);
+        assert!((o.slope - d.slope).abs() < 1e-12, "{o:?} {d:?}");
+        assert!(d.check("x", false).is_ok() && d.check("x", true).is_err());
+        let quiet = EnergyDrift::of_rows(&rows(&[1.0, 1.001, 1.0]), 1.0, "K0");
+        assert!(!quiet.exceeded && quiet.warning("x").is_none());
+    }
+}

@@ -299,6 +299,13 @@ impl SweepSpec {
                             "a speed > 0 m/s",
                         ));
                     }
+                    if let Err(valid) = material.check_speed(x) {
+                        return Err(c.value_err(
+                            &format!("collision.velocities[{k}]"),
+                            format!("{x:e} m/s"),
+                            valid,
+                        ));
+                    }
                     out.push(x);
                 }
                 out
@@ -968,3 +975,31 @@ pub fn summary_table(summary: &[SummaryRow], fits: &[PowerLaw]) -> String {
 
 /// The channel samples type re-exported for callers.
 pub type Channels = Vec<ChannelSample>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 13 item 4: a sweep speed above 0.1 × the sound speed is refused at parse time,
+    /// before anything is written to --out.
+    #[test]
+    fn spec_refuses_speeds_above_the_physical_bound() {
+        let text = DEMO_SPEC.replace(
+            "velocities = [0.02, 0.05, 0.1, 0.2, 0.35, 0.5]",
+            "velocities = [0.02, 3e8]",
+        );
+        assert_ne!(text, DEMO_SPEC);
+        let m = match SweepSpec::from_str(&text, Path::new("fast.toml")) {
+            Ok(_) => panic!("3e8 m/s must be refused"),
+            Err(e) => e.to_string(),
+        };
+        for part in [
+            "fast.toml",
+            "`collision.velocities[1]`",
+            "3e8 m/s",
+            "|v| <= 4.5141e2 m/s",
+        ] {
+            assert!(m.contains(part), "`{part}` missing from: {m}");
+        }
+    }
+}
