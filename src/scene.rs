@@ -394,14 +394,17 @@ impl Scene {
                 ));
             }
         }
-        let dt = self.time_step();
         let (key, steps, what) = match self.run.stop {
             Stop::Steps(n) => ("run.steps", n as f64, format!("{n}")),
-            Stop::Duration(d) => (
-                "run.duration",
-                d / dt,
-                format!("{d:e} s at dt = {dt:.4e} s"),
-            ),
+            Stop::Duration(d) => {
+                // dt = "auto" builds the system: only here
+                let dt = self.time_step();
+                (
+                    "run.duration",
+                    d / dt,
+                    format!("{d:e} s at dt = {dt:.4e} s"),
+                )
+            }
             Stop::Separated { max_steps, .. } => {
                 ("run.max_steps", max_steps as f64, format!("{max_steps}"))
             }
