@@ -161,6 +161,10 @@ pub enum Command {
         /// uninterrupted run's.
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
+        /// Refuse (exit 2, no files written) a run whose energy drift max |E(t) - E(0)|
+        /// exceeds 1e-2 of its unit (E_break for JKR); without it a warning goes to stderr.
+        #[arg(long)]
+        strict: bool,
     },
     /// Collide two silica monomers at a relative speed and report outcome and restitution.
     ///
@@ -252,6 +256,11 @@ pub enum Command {
         /// Aggregate collision: steps between trajectory frames (>= 1) [default: 1000].
         #[arg(long)]
         dump_every: Option<u64>,
+        /// Refuse (exit 2, nothing printed or written) a collision whose energy drift
+        /// max |E(t) - E(0)| exceeds 1e-2 of its unit (E_break for monomers, K0 for
+        /// aggregates); without it a warning goes to stderr.
+        #[arg(long)]
+        strict: bool,
     },
     /// What accuracy costs in time: ladders of time steps (and Verlet skins) on a head-on
     /// monomer pair and an aggregate collision; errors of e, v_out and the largest tension
@@ -354,6 +363,11 @@ pub enum Command {
         /// With --estimate: print JSON.
         #[arg(long, requires = "estimate")]
         json: bool,
+        /// Stop the sweep (exit 2) at a run whose energy drift max |E(t) - E(0)| exceeds
+        /// 1e-2 K0; that run is not logged. Without it a warning goes to stderr and the row's
+        /// energy_drift_exceeded is true.
+        #[arg(long)]
+        strict: bool,
     },
     /// Write the LAMMPS or LIGGGHTS input deck of a scene (validation harness, issue 4).
     ///
@@ -652,7 +666,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             dump_every,
             checkpoint_every,
             restart,
+            strict,
         } => {
+            crate::simulation::check_threads("--threads", threads)?;
             if checkpoint_every == Some(0) {
                 bail!("--checkpoint-every 0: valid values are integers >= 1 (steps between checkpoints)");
             }
@@ -670,18 +686,29 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 .num_threads(threads.max(1))
                 .build()
                 .context("building the thread pool")?;
-            let res = pool.install(|| {
-                run::run_scene_checkpointed(
-                    &sc,
-                    threads > 1,
-                    !json,
-                    dump_every.map(|n| (dump_path.as_path(), n)),
-                    run::Checkpoints {
-                        every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),
-                        restart: restart.as_deref(),
-                    },
-                )
-            })?;
+            let res = pool
+                .install(|| {
+                    run::run_scene_with(
+                        &sc,
+                        threads > 1,
+                        !json,
+                        dump_every.map(|n| (dump_path.as_path(), n)),
+                        run::Checkpoints {
+                            every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),
+                            restart: restart.as_deref(),
+                        },
+                        strict,
+                    )
+                })
+                .with_context(|| format!("running {}", scene.display()))?;
+            if let Some(w) = res
+                .summary
+                .energy_drift
+                .as_ref()
+                .and_then(|d| d.warning(&scene.display().to_string()))
+            {
+                eprintln!("{w}");
+            }
             let energy_csv = out.join("energy.csv");
             if res.summary.energy_final.is_some() {
                 output::write_csv(&energy_csv, &res.energy)?;
@@ -692,7 +719,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             output::write_json(&out.join("summary.json"), &res.summary)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&res.summary)?);
+                print!("{}", output::json_text(&res.summary)?);
             } else {
                 let s = &res.summary;
                 println!("scene       {}", s.scene);
@@ -710,8 +737,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
                 match &s.energy_drift {
                     Some(d) => println!(
-                        "energy      drift {:.3e} E_break   fluctuation {:.3e} E_break",
-                        d.drift, d.fluctuation
+                        "energy      max |E(t)-E(0)| {:.3e} {u}   final {:.3e} {u}   slope {:.3e} {u}   fluctuation {:.3e} {u}",
+                        d.max_abs,
+                        d.final_drift,
+                        d.slope,
+                        d.fluctuation,
+                        u = d.unit
                     ),
                     None => println!("energy      not booked ([run] energy = false)"),
                 }
@@ -758,6 +789,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             channels,
             dump,
             dump_every,
+            strict,
         } => {
             let aggregate_mode = projectile.is_some();
             let (mode, other) = if aggregate_mode {
@@ -793,7 +825,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 bail!("--dump-every 0: the steps between frames must be >= 1");
             }
             if let Some(n) = threads {
-                crate::experiment::check_threads(n, "--threads")?;
+                crate::simulation::check_threads("--threads", n)?;
             }
             if matches!(normal, Some(NormalArg::Hertz)) && detach.is_some() {
                 bail!("--detach applies to the JKR normal slot only (Hertz has no adhesion and no break rule)");
@@ -806,8 +838,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             let dump_every = dump_every.unwrap_or(1000);
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
-                if !(g.is_finite() && g >= 0.0) {
-                    bail!("--surface-energy {g}: must be >= 0 J/m^2 (one surface)");
+                if let Err(valid) = Material::check_field("surface_energy", g) {
+                    bail!("--surface-energy {g}: out of range (valid: {valid})");
                 }
                 material.surface_energy = g;
             }
@@ -832,8 +864,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 yield_ratio,
                 yield_stress,
             )?;
-            if matches!(model.normal, Normal::Jkr { .. }) && material.surface_energy <= 0.0 {
-                bail!("--surface-energy 0: JKR needs gamma > 0 J/m^2 (use --normal hertz for contacts without adhesion)");
+            if let Err((_, msg, valid)) = material.check_for_model(&model) {
+                bail!("--surface-energy {msg} (valid: {valid})");
             }
             if let Some(d) = &damping {
                 model.damping = parse_damping(d, &material)?;
@@ -850,22 +882,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     }
                     None => nalgebra::UnitQuaternion::identity(),
                 };
-                let sys_dt = match dt {
-                    Some(dt) => dt,
-                    None => {
-                        let probe = crate::system::System::new(
-                            vec![material],
-                            vec![crate::system::ParticleType {
-                                radius: material.radius,
-                                material: 0,
-                            }],
-                            model,
-                            &[],
-                        );
-                        0.05 * crate::simulation::dt_limit(&probe).0
-                            / crate::theory::DT_LIMIT_FRACTION
-                    }
-                };
+                let sys_dt = dt.unwrap_or_else(|| {
+                    crate::experiment::aggregate_collision::default_dt(&material, &model, velocity)
+                });
                 let derived = crate::experiment::aggregate_collision::stop_times(
                     &material,
                     &model,
@@ -898,25 +917,33 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     .context("building the thread pool")?;
                 let mut meter = crate::output::progress::Meter::new("collide");
                 let r = pool.install(|| {
-                    crate::experiment::aggregate_collision::run_observed(&c, None, &mut |p| {
-                        meter.update(
-                            p.step,
-                            p.cap_step,
-                            &format!(
-                                "t = {:.3e} s, {} contacts{}",
-                                p.time,
-                                p.contacts,
-                                if p.touched { "" } else { ", approaching" }
-                            ),
-                        )
-                    })
+                    crate::experiment::aggregate_collision::run_observed(
+                        &c,
+                        None,
+                        strict,
+                        &mut |p| {
+                            meter.update(
+                                p.step,
+                                p.cap_step,
+                                &format!(
+                                    "t = {:.3e} s, {} contacts{}",
+                                    p.time,
+                                    p.contacts,
+                                    if p.touched { "" } else { ", approaching" }
+                                ),
+                            )
+                        },
+                    )
                 })?;
                 meter.finish();
+                if let Some(w) = r.energy_drift.warning("the aggregate collision") {
+                    eprintln!("{w}");
+                }
                 if let Some(f) = &channels {
                     output::write_csv(f, &r.channels)?;
                 }
                 if json {
-                    println!("{}", serde_json::to_string_pretty(&r)?);
+                    print!("{}", output::json_text(&r)?);
                 } else {
                     println!(
                         "outcome            {} (stopped by {}, time cap {:.2e} s)",
@@ -944,8 +971,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting
                     );
                     println!(
-                        "energy budget      K0 = {:.4e} J, drift {:.2e} K0; wall {:.1} s",
-                        r.initial_kinetic_energy, r.energy_drift_fraction, r.wall_time_s
+                        "energy budget      K0 = {:.4e} J, max |E(t)-E(0)| {:.2e} K0, final {:.2e} K0; wall {:.1} s",
+                        r.initial_kinetic_energy,
+                        r.energy_drift.max_abs,
+                        r.energy_drift.final_drift,
+                        r.wall_time_s
                     );
                 }
                 return Ok(ExitCode::SUCCESS);
@@ -960,8 +990,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 stick_periods: stick_periods.unwrap_or(20.0),
             };
             let r = collide::collide(&c)?;
+            r.energy_drift.check("the monomer collision", strict)?;
+            if let Some(w) = r.energy_drift.warning("the monomer collision") {
+                eprintln!("{w}");
+            }
             if json {
-                println!("{}", serde_json::to_string_pretty(&r)?);
+                print!("{}", output::json_text(&r)?);
             } else {
                 println!("outcome            {}", r.outcome);
                 println!("v_in               {:.6e} m/s", r.v_in);
@@ -969,7 +1003,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 println!("e (with rotation)  {:.6}", r.e);
                 println!("e_v                {:.6}", r.e_v);
                 println!("max tensile force  {:.6e} N", r.max_tensile_force);
-                println!("max overlap        {:.4e} m", r.min_separation_overlap);
+                println!("max overlap        {:.4e} m", r.max_overlap);
                 println!(
                     "contact time       {:.4e} s (stick cap {:.3e} s)",
                     r.contact_time, r.time_cap
@@ -980,7 +1014,14 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     "dissipated         hysteresis {:.4e} J, damping {:.4e} J, sliding {:.4e} J, rolling {:.4e} J, twisting {:.4e} J, stiffness change {:.4e} J",
                     d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting, d.stiffness_change
                 );
-                println!("energy drift       {:.3e} E_break", r.energy_drift);
+                let d = &r.energy_drift;
+                println!(
+                    "energy drift       max |E(t)-E(0)| {:.3e} {u}, final {:.3e} {u}, slope {:.3e} {u}",
+                    d.max_abs,
+                    d.final_drift,
+                    d.slope,
+                    u = d.unit
+                );
                 let tn_closed_form = matches!(
                     model.normal,
                     Normal::ThorntonNing {
@@ -1111,7 +1152,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Generate(a) => {
             let r = generate_command(&a)?;
             if a.json {
-                println!("{}", serde_json::to_string_pretty(&r)?);
+                print!("{}", output::json_text(&r)?);
             } else {
                 print!("{}", r.text());
             }
@@ -1127,6 +1168,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             estimate,
             probe_steps,
             json,
+            strict,
         } => {
             use crate::experiment::sweep;
             if estimate {
@@ -1182,6 +1224,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         shard,
                         resume,
                         jobs,
+                        strict,
                     };
                     let rows = sweep::run(&spec, &out, &opts)?;
                     (rows, spec, out, shard.is_none())
@@ -1312,7 +1355,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     let svg = out.join("tn_fit.svg");
                     output::write_atomic(&svg, plot.to_svg().as_bytes())?;
                     if json {
-                        println!("{}", serde_json::to_string_pretty(&f)?);
+                        print!("{}", output::json_text(&f)?);
                     } else {
                         println!(
                             "v_y = {:.6} ± {:.6} m/s from {} points, reduced chi2 {:.3}; plot {}",
@@ -1335,7 +1378,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         );
                     };
                     if json {
-                        println!("{}", serde_json::to_string_pretty(&f)?);
+                        print!("{}", output::json_text(&f)?);
                     } else {
                         println!("e = ({:.5} ± {:.5}) v^({:.5} ± {:.5}) from {} points, reduced chi2 {:.3}", f.a, f.a_err, f.b, f.b_err, f.points, f.reduced_chi2);
                     }
@@ -1376,7 +1419,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Theory { json } => {
             let r = theory::report(&Material::SILICA);
             if json {
-                println!("{}", serde_json::to_string_pretty(&r)?);
+                print!("{}", output::json_text(&r)?);
             } else {
                 print!("{}", theory_text(&r));
             }

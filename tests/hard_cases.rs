@@ -109,7 +109,7 @@ fn speeds_from_1e_4_to_10_m_per_s_run_without_nan() {
                     assert_eq!(r.outcome, "bounce", "{v} m/s must bounce");
                 }
                 let overlap_limit = 0.05 * 0.6e-6;
-                assert!(r.min_separation_overlap < overlap_limit);
+                assert!(r.max_overlap < overlap_limit);
             }
         }
     }

@@ -656,7 +656,7 @@ fn pair_sample(c: &PairCase, dt: f64) -> Result<PairSample> {
         s.e.push(r.e);
         s.v_out.push(r.v_out);
         s.tension.push(r.max_tensile_force);
-        s.drift.push(r.energy_drift);
+        s.drift.push(r.energy_drift.slope);
     }
     let n = c.phases as f64;
     s.wall /= n;
@@ -865,17 +865,19 @@ pub fn run_aggregate(c: &AggregateCase, progress: &mut dyn FnMut(&str)) -> Resul
             v_out_error: rel(r.e_v, ev_ref),
             max_tensile_force: r.max_tensile_force,
             max_tensile_force_error: rel(r.max_tensile_force, f_ref),
-            drift: r.energy_drift_fraction,
+            drift: r.energy_drift.final_drift,
             neighbor_builds: r.neighbor_builds,
             change_vs_default_skin: (*knob == "skin").then(|| change(r.e, r.max_tensile_force)),
         })
         .collect();
-    let default_dt = aggregate_default_dt(&c.material, &c.model);
+    let by_period = aggregate_default_dt(&c.material, &c.model);
+    let default_dt = aggregate_collision::default_dt(&c.material, &c.model, c.velocity);
     let (limit, reason) = stability_limit(&c.material, &c.model);
     let monomer_rule = collide::default_dt(&c.material, &c.model, c.velocity);
     let rule = format!(
-        "collide --projectile/--target: {AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {default_dt:.3e} s (stable limit {limit:.3e} s: {reason}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
+        "collide --projectile/--target: min({AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {by_period:.3e} s, {} × δ_c/v) = {default_dt:.3e} s (stable limit {limit:.3e} s: {reason}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
         limit / theory::DT_LIMIT_FRACTION,
+        aggregate_collision::DT_PER_CRITICAL_OVERLAP,
         (c.dt_max / monomer_rule).log2()
     );
     let order = orders(&rungs, true);

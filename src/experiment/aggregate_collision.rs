@@ -3,6 +3,7 @@
 
 use crate::contact::ContactModel;
 use crate::error::{Error, Result};
+use crate::experiment::run::{DriftTracker, EnergyDrift};
 use crate::fragments::{self, Classification, OutcomeThresholds};
 use crate::material::Material;
 use crate::observe::Dissipation;
@@ -11,6 +12,36 @@ use crate::system::{ParticleSpec, ParticleType, System};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
+
+/// Motion per step at the impact speed allowed by the default dt of an aggregate collision, in
+/// units of δ_c (δ_y for Thornton–Ning): `dt <= 0.5 δ_c / v`. The monomer rule
+/// ([`crate::experiment::collide::DT_PER_CRITICAL_OVERLAP`], 0.005) is set for the break error
+/// of e; for aggregates the budget is what degrades first. Measured on two 100-monomer BPCA
+/// aggregates (JKR, final drift in K0): 10 m/s: 5.4e-10 s (the old period-only default,
+/// 39 δ_c per step) −6.1e-2, 1.4e-10 s −8.9e-4, 6.9e-12 s (0.5 δ_c/v) 2.4e-5; 1 m/s: 1.4e-10 s
+/// 4.4e-3, 6.9e-11 s (0.5 δ_c/v) 1.9e-3; 100 m/s: 5.4e-10 s −1.8e-1, 5e-12 s 2.1e-6.
+pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.5;
+
+/// Default time step (s) of an aggregate collision at relative speed v (m/s):
+/// `min(AGGREGATE_DT_PERIOD_FRACTION × fastest period, DT_PER_CRITICAL_OVERLAP × δ_c / v)`
+/// (the period part is [`crate::experiment::accuracy::aggregate_default_dt`]).
+pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
+    let by_period = crate::experiment::accuracy::aggregate_default_dt(material, model);
+    let p = crate::contact::PairParams::new(
+        crate::material::PairProperties::same(material),
+        material.poisson_ratio,
+        model,
+    );
+    let dc = match model.normal {
+        crate::contact::Normal::ThorntonNing { .. } => p.thornton_ning.yield_overlap,
+        _ => p.jkr.critical_overlap,
+    };
+    if velocity > 0.0 && dc > 0.0 {
+        by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
+    } else {
+        by_period
+    }
+}
 
 /// Parameters of one aggregate collision (SI).
 #[derive(Debug, Clone)]
@@ -83,11 +114,14 @@ pub struct AggregateCollisionResult {
     pub settle_time: f64,
     pub dissipated: Dissipation,
     pub initial_kinetic_energy: f64,
-    pub energy_drift_fraction: f64,
+    /// Drift of the energy budget K + U + D in units of K0 (sampled every step).
+    pub energy_drift: EnergyDrift,
     pub channels: Vec<ChannelSample>,
     pub wall_time_s: f64,
     /// Largest tensile normal force on any contact during the run (N).
     pub max_tensile_force: f64,
+    /// Deepest overlap of any contact during the run (m).
+    pub max_overlap: f64,
     /// Contacts between the two bodies made and broken during the run, the most alive at once,
     /// and the time from the first made to the last broken (or to the end while any is alive,
     /// s).
@@ -229,6 +263,9 @@ pub fn build(c: &AggregateCollision) -> Result<System> {
             "> 0 m/s",
         ));
     }
+    c.material
+        .check_speed(c.velocity)
+        .map_err(|valid| Error::param("velocity", format!("{:e} m/s", c.velocity), valid))?;
     let r = c.material.radius;
     let a = centred(&c.projectile, &c.orientation_projectile);
     let b = centred(&c.target, &c.orientation_target);
@@ -448,13 +485,25 @@ pub fn run_with_skin(
     c: &AggregateCollision,
     skin: Option<f64>,
 ) -> Result<AggregateCollisionResult> {
-    run_observed(c, skin, &mut |_| {})
+    run_observed(c, skin, false, &mut |_| {})
 }
 
-/// [`run_with_skin`] that reports its [`Progress`] to `progress` every [`PROGRESS_EVERY`] steps.
+/// As [`run_with_skin`]; with `strict`, a drift above
+/// [`crate::experiment::run::DRIFT_THRESHOLD`] K0 is an [`Error::EnergyDrift`] and the dump is
+/// not kept.
+pub fn run_checked(
+    c: &AggregateCollision,
+    skin: Option<f64>,
+    strict: bool,
+) -> Result<AggregateCollisionResult> {
+    run_observed(c, skin, strict, &mut |_| {})
+}
+
+/// [`run_checked`] that reports its [`Progress`] to `progress` every [`PROGRESS_EVERY`] steps.
 pub fn run_observed(
     c: &AggregateCollision,
     skin: Option<f64>,
+    strict: bool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<AggregateCollisionResult> {
     let start = Instant::now();
@@ -474,6 +523,7 @@ pub fn run_observed(
         },
     )?;
     let mut max_tension = sim.last.max_tension;
+    let mut max_overlap = sim.last.max_overlap;
     let n = sim.system.particles.len();
     let n_a = c.projectile.len();
     let m_total: f64 = sim.system.particles.mass.iter().sum();
@@ -490,8 +540,24 @@ pub fn run_observed(
     let e0 = sim.energy();
     let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     let total0 = e0.total();
+    let mut tracker = DriftTracker::new(sim.time, total0);
     let t_rot_before = 0.0; // bodies start without spin
-    let (_, cap_steps) = step_bounds(c);
+    let approach_f = (2.0 * c.gap / c.velocity / c.dt).ceil() + 1000.0;
+    let cap_f = approach_f + (c.time_cap / c.dt).ceil();
+    let max_steps = crate::experiment::collide::MAX_COLLISION_STEPS;
+    if cap_f.is_nan() || cap_f > max_steps {
+        return Err(Error::param(
+            "velocity",
+            format!(
+                "{:e} m/s with gap {:e} m, dt {:.4e} s and time cap {:e} s allows {cap_f:.4e} steps",
+                c.velocity, c.gap, c.dt, c.time_cap
+            ),
+            format!(
+                "a run of at most {max_steps:.0e} steps (a larger speed or dt, or a smaller time cap)"
+            ),
+        ));
+    }
+    let cap_steps = cap_f as u64;
     let settle_steps = (c.settle_time / c.dt).ceil() as u64;
     let check = 10u64;
     let mut apart_for = 0u64;
@@ -517,7 +583,9 @@ pub fn run_observed(
     };
     while !miss && sim.step < cap_steps {
         sim.step()?;
+        tracker.push(sim.time, sim.energy().total());
         max_tension = max_tension.max(sim.last.max_tension);
+        max_overlap = max_overlap.max(sim.last.max_overlap);
         if sim.last.made > 0 || sim.last.broken > 0 {
             last_change = sim.step;
         }
@@ -600,6 +668,11 @@ pub fn run_observed(
     if c.record_every > 0 {
         record(&sim, &mut channels);
     }
+    let energy_drift = tracker.finish(k0, "K0");
+    energy_drift.check(
+        &format!("the aggregate collision at {:e} m/s", c.velocity),
+        strict,
+    )?;
     if let Some((mut d, _)) = dump {
         d.frame(&sim.system.particles, sim.step, sim.time)?;
         d.finish()?;
@@ -625,7 +698,6 @@ pub fn run_observed(
         let r = fragments::restitution(&a, &b, c.velocity, t_rot_before, mu);
         (e_v, e, v_eff) = (r.e_v, r.e, r.v_eff);
     }
-    let total = sim.energy().total();
     Ok(AggregateCollisionResult {
         outcome: outcome.name().to_string(),
         fragment_sizes: sizes,
@@ -645,10 +717,11 @@ pub fn run_observed(
         settle_time: c.settle_time,
         dissipated: sim.dissipated,
         initial_kinetic_energy: k0,
-        energy_drift_fraction: (total - total0) / k0,
+        energy_drift,
         channels,
         wall_time_s: start.elapsed().as_secs_f64(),
         max_tensile_force: max_tension.max(0.0),
+        max_overlap: max_overlap.max(0.0),
         inter_body_made: interface.made,
         inter_body_broken: interface.broken,
         inter_body_peak: interface.peak,

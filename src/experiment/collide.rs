@@ -2,7 +2,7 @@
 
 use crate::contact::{ContactModel, Normal};
 use crate::error::{Error, Result};
-use crate::experiment::run::{drift, energy_scale, DriftReport, EnergyRow};
+use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
 use crate::material::Material;
 use crate::observe::{Dissipation, EnergyBudget};
 use crate::simulation::{dt_limit, RunOptions, Simulation};
@@ -15,6 +15,12 @@ use serde::Serialize;
 /// fastest oscillation by 200 steps and moves the pair by at most 0.5 % of δ_c (of the yield
 /// overlap δ_y = a_y²/R for Thornton–Ning).
 pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.005;
+
+/// Longest accepted monomer collision (steps): approach over the gap plus the stick cap.
+/// About 3e6 steps/s for a pair, so 1e9 steps is ~5 minutes; a run estimated longer (e.g.
+/// `--velocity 1e-12`, which needs 4e11 steps to close a 2e-11 m gap) is refused with the
+/// slowest speed that fits, instead of hanging.
+pub const MAX_COLLISION_STEPS: f64 = 1e9;
 
 /// Parameters of a two-monomer collision (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +70,7 @@ pub struct CollisionResult {
     /// Largest tensile normal force (elastic + damping) during the contact (N).
     pub max_tensile_force: f64,
     /// Overlap at the closest approach, i.e. the largest overlap (m).
-    pub min_separation_overlap: f64,
+    pub max_overlap: f64,
     /// Time in contact (s).
     pub contact_time: f64,
     pub steps: u64,
@@ -72,9 +78,9 @@ pub struct CollisionResult {
     /// Simulated-time cap for sticking (s after first contact).
     pub time_cap: f64,
     pub impact_parameter: f64,
-    /// Energy drift over the run (least-squares slope × duration / E_break).
-    pub energy_drift: f64,
-    pub energy_drift_report: DriftReport,
+    /// Drift of the energy budget K + U + D, in E_break for JKR (|E(0)| otherwise), every
+    /// step from the start; `exceeded` above [`crate::experiment::run::DRIFT_THRESHOLD`].
+    pub energy_drift: EnergyDrift,
     /// Dissipated energy per channel at the end (J).
     pub dissipated: Dissipation,
     pub energy_final: EnergyBudget,
@@ -128,6 +134,9 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
             "a relative speed > 0 m/s",
         ));
     }
+    c.material
+        .check_speed(c.velocity)
+        .map_err(|valid| Error::param("velocity", format!("{:e} m/s", c.velocity), valid))?;
     let r = c.material.radius;
     if !(c.impact_parameter.is_finite()
         && c.impact_parameter >= 0.0
@@ -167,8 +176,27 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     )
     .normal;
     let time_cap = c.stick_periods * period;
-    let cap_steps = (time_cap / dt).ceil() as u64;
-    let approach_steps = (c.gap / c.velocity / dt).ceil() as u64 + 10;
+    let (cap_f, approach_f) = (
+        (time_cap / dt).ceil(),
+        (c.gap / c.velocity / dt).ceil() + 10.0,
+    );
+    if (cap_f + approach_f).is_nan() || cap_f + approach_f > MAX_COLLISION_STEPS {
+        let v_min = c.gap / ((MAX_COLLISION_STEPS - cap_f).max(1.0) * dt);
+        return Err(Error::param(
+            "velocity",
+            format!(
+                "{:e} m/s with gap {:e} m, dt {dt:.4e} s and a stick cap of {time_cap:.4e} s needs {:.4e} steps",
+                c.velocity,
+                c.gap,
+                cap_f + approach_f
+            ),
+            format!(
+                "a run of at most {MAX_COLLISION_STEPS:.0e} steps: v >= {v_min:.4e} m/s at this gap and dt, a smaller --gap, or fewer --stick-periods"
+            ),
+        ));
+    }
+    let cap_steps = cap_f as u64;
+    let approach_steps = approach_f as u64;
     let e_before = sim.energy();
     let t_rot_before = e_before.kinetic_rotation;
     let mut rows = vec![];
@@ -178,8 +206,14 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     let mut first_contact: Option<u64> = None;
     let mut broken_at: Option<u64> = None;
     let mut outcome = "stick";
+    let e0 = e_before.total();
+    let mut max_dev: f64 = 0.0;
     loop {
         sim.step()?;
+        let dev = (sim.energy().total() - e0).abs();
+        if !max_dev.is_nan() && (dev.is_nan() || dev > max_dev) {
+            max_dev = dev;
+        }
         let live = sim.last.active > 0;
         if live {
             max_tension = max_tension.max(sim.last.max_tension);
@@ -237,7 +271,12 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         &sim.energy(),
         sim.last.active,
     ));
-    let dr = drift(&rows, scale);
+    let dr = EnergyDrift::new(
+        &drift(&rows, scale),
+        max_dev,
+        sim.energy().total() - e0,
+        energy_unit(&sim),
+    );
     Ok(CollisionResult {
         outcome: outcome.to_string(),
         v_in: c.velocity,
@@ -245,14 +284,13 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         e,
         e_v,
         max_tensile_force: max_tension,
-        min_separation_overlap: max_overlap,
+        max_overlap: max_overlap,
         contact_time: (contact_end - first_contact.unwrap_or(contact_end)) as f64 * dt,
         steps: sim.step,
         dt,
         time_cap,
         impact_parameter: c.impact_parameter,
-        energy_drift: dr.drift,
-        energy_drift_report: dr,
+        energy_drift: dr,
         dissipated: sim.dissipated,
         energy_final: sim.energy(),
     })
