@@ -125,6 +125,45 @@ pub enum TnVariantArg {
     Liggghts,
 }
 
+/// Trajectory format (`--dump-format`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DumpFormatArg {
+    /// extended XYZ with cell (Lattice + Origin), id, type, radius, vel/velo, omega
+    Xyz,
+    /// LAMMPS text dump: ITEM: ATOMS id type x y z radius vx vy vz omegax omegay omegaz
+    LammpsDump,
+}
+
+/// Length unit of trajectories and dumps (`--length-unit`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LengthUnitArg {
+    /// metre
+    M,
+    /// micrometre (velocities stay m/s = µm/µs, angular velocities rad/s, time s)
+    Um,
+}
+
+fn dump_options(
+    format: Option<DumpFormatArg>,
+    unit: Option<LengthUnitArg>,
+) -> output::dump::DumpOptions {
+    use output::dump::{DumpFormat, DumpOptions};
+    DumpOptions {
+        format: match format {
+            Some(DumpFormatArg::LammpsDump) => DumpFormat::LammpsDump,
+            _ => DumpFormat::Xyz,
+        },
+        length_unit: length_unit(unit),
+    }
+}
+
+fn length_unit(unit: Option<LengthUnitArg>) -> output::dump::LengthUnit {
+    match unit {
+        Some(LengthUnitArg::Um) => output::dump::LengthUnit::Micrometre,
+        _ => output::dump::LengthUnit::Metre,
+    }
+}
+
 /// Reference code of `dustmd decks`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum CodeArg {
@@ -149,9 +188,17 @@ pub enum Command {
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
-        /// Write an extended-XYZ trajectory DIR/dump.xyz (OVITO, ParaView) every N steps.
+        /// Write a trajectory every N steps: DIR/dump.xyz (extended XYZ with cell, for OVITO,
+        /// ASE, ParaView) or DIR/dump.lammpstrj (--dump-format lammps-dump).
         #[arg(long)]
         dump_every: Option<u64>,
+        /// Trajectory format [default: xyz]; needs --dump-every.
+        #[arg(long, value_enum, requires = "dump_every")]
+        dump_format: Option<DumpFormatArg>,
+        /// Length unit of the trajectory (positions, radius, cell) [default: m]; OVITO's
+        /// cluster and coordination analysis need um. Needs --dump-every.
+        #[arg(long, value_enum, requires = "dump_every")]
+        length_unit: Option<LengthUnitArg>,
     },
     /// Collide two silica monomers at a relative speed and report outcome and restitution.
     ///
@@ -229,12 +276,20 @@ pub enum Command {
         /// Aggregate collision: write the dissipation channels over time to this CSV.
         #[arg(long)]
         channels: Option<PathBuf>,
-        /// Write an extended-XYZ trajectory (OVITO, ParaView) to this file.
+        /// Write a trajectory (extended XYZ with cell, for OVITO, ASE, ParaView; or
+        /// --dump-format lammps-dump) to this file.
         #[arg(long)]
         dump: Option<PathBuf>,
         /// Steps between trajectory frames.
         #[arg(long, default_value_t = 1000)]
         dump_every: u64,
+        /// Trajectory format [default: xyz]; needs --dump.
+        #[arg(long, value_enum, requires = "dump")]
+        dump_format: Option<DumpFormatArg>,
+        /// Length unit of the trajectory (positions, radius, cell) [default: m]; OVITO's
+        /// cluster and coordination analysis need um. Needs --dump.
+        #[arg(long, value_enum, requires = "dump")]
+        length_unit: Option<LengthUnitArg>,
     },
     /// What accuracy costs in time: ladders of time steps (and Verlet skins) on a head-on
     /// monomer pair and an aggregate collision; errors of e, v_out and the largest tension
@@ -622,21 +677,22 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             threads,
             json,
             dump_every,
+            dump_format,
+            length_unit,
         } => {
             let sc = Scene::from_file(&scene)?;
-            let dump_path = out.join("dump.xyz");
+            let dump_options = dump_options(dump_format, length_unit);
+            let dump = dump_every.map(|every| output::dump::DumpTarget {
+                path: out.join(dump_options.format.run_file_name()),
+                every,
+                options: dump_options,
+            });
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads.max(1))
                 .build()
                 .context("building the thread pool")?;
-            let res = pool.install(|| {
-                run::run_scene_with_dump(
-                    &sc,
-                    threads > 1,
-                    !json,
-                    dump_every.map(|n| (dump_path.as_path(), n)),
-                )
-            })?;
+            let res =
+                pool.install(|| run::run_scene_with_dump(&sc, threads > 1, !json, dump.as_ref()))?;
             let energy_csv = out.join("energy.csv");
             if res.summary.energy_final.is_some() {
                 output::write_csv(&energy_csv, &res.energy)?;
@@ -712,6 +768,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             channels,
             dump,
             dump_every,
+            dump_format,
+            length_unit,
         } => {
             let mut material = Material::SILICA;
             if let Some(g) = surface_energy {
@@ -792,7 +850,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     thresholds: Default::default(),
                     record_every: if channels.is_some() { 200 } else { 0 },
                     parallel: false,
-                    dump: dump.clone().map(|p| (p, dump_every)),
+                    dump: dump.clone().map(|path| output::dump::DumpTarget {
+                        path,
+                        every: dump_every,
+                        options: dump_options(dump_format, length_unit),
+                    }),
                 };
                 let r = crate::experiment::aggregate_collision::run(&c)?;
                 if let Some(f) = &channels {

@@ -56,6 +56,9 @@ pub struct Body {
     /// (`lammps_data`): used instead of the rigid motion `velocity + angular_velocity × (x − com)`.
     /// `None` for bodies given by `monomers`.
     pub monomer_velocities: Option<Vec<MonomerVelocity>>,
+    /// The data file's atom ids of the monomers (`lammps_data` bodies), for dumps;
+    /// `None` for bodies given by `monomers` or `aggregate`.
+    pub atom_ids: Option<Vec<u64>>,
 }
 
 /// Initial velocity of one monomer (from a data file's Velocities section).
@@ -349,6 +352,27 @@ impl Scene {
                 limit / crate::theory::DT_LIMIT_FRACTION * fraction
             }
         }
+    }
+
+    /// Atom ids of the particles of [`Self::build_system`] (1-based), as dumps write them: the
+    /// data files' ids when every body comes from `lammps_data` and the ids are unique;
+    /// otherwise 1..N in particle order (bodies in file order, monomers in listed order).
+    pub fn atom_ids(&self) -> Vec<u64> {
+        let n: usize = self.bodies.iter().map(|b| b.monomers.len()).sum();
+        let sequential = || (1..=n as u64).collect();
+        let mut ids = Vec::with_capacity(n);
+        for b in &self.bodies {
+            match &b.atom_ids {
+                Some(i) if i.len() == b.monomers.len() => ids.extend_from_slice(i),
+                _ => return sequential(),
+            }
+        }
+        let mut sorted = ids.clone();
+        sorted.sort_unstable();
+        if sorted.windows(2).any(|w| w[0] == w[1]) || sorted.first() == Some(&0) {
+            return sequential();
+        }
+        ids
     }
 
     /// Build the particle system (types: one per distinct radius).
@@ -874,6 +898,7 @@ fn parse_bodies(c: &Ctx, doc: &Table, material: &Material) -> Result<Vec<Body>> 
             angular_velocity,
             prescribed,
             monomer_velocities: None,
+            atom_ids: None,
         });
     }
     Ok(out)
@@ -981,6 +1006,7 @@ fn lammps_data_bodies(
                     })
                     .collect(),
             ),
+            atom_ids: Some(atoms.iter().map(|a| a.id).collect()),
         });
     }
     Ok(bodies)

@@ -41,8 +41,9 @@ pub struct AggregateCollision {
     /// Record the dissipation channels every this many steps (0 = never).
     pub record_every: u64,
     pub parallel: bool,
-    /// Extended-XYZ trajectory (file, every N steps), readable by OVITO/ParaView.
-    pub dump: Option<(std::path::PathBuf, u64)>,
+    /// Trajectory (file, every N steps, format and units), readable by OVITO/ASE/ParaView;
+    /// atom ids 1..N (projectile file order, then target), type 1 = projectile, 2 = target.
+    pub dump: Option<crate::output::dump::DumpTarget>,
 }
 
 /// One sample of the dissipation channels over time.
@@ -211,10 +212,10 @@ pub fn run_with_skin(
     let m_a: f64 = sim.system.particles.mass[..n_a].iter().sum();
     let mu = m_a * (m_total - m_a) / m_total;
     let mut dump = match &c.dump {
-        Some((path, every)) if *every > 0 => {
-            let mut d = crate::output::dump::Dump::create(path)?;
+        Some(t) if t.every > 0 => {
+            let mut d = crate::output::dump::Dump::create_with(&t.path, t.options, None)?;
             d.frame(&sim.system.particles, 0, 0.0)?;
-            Some((d, *every))
+            Some((d, t.every))
         }
         _ => None,
     };

@@ -82,6 +82,7 @@ pub fn scene(steps: u64) -> Result<Scene> {
         angular_velocity: Vector3::zeros(),
         prescribed: false,
         monomer_velocities: None,
+        atom_ids: None,
     };
     let b_pos: Vec<Vector3<f64>> = b
         .positions

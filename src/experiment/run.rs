@@ -145,12 +145,13 @@ pub fn run_scene(scene: &Scene, parallel: bool, progress: bool) -> Result<RunRes
     run_scene_with_dump(scene, parallel, progress, None)
 }
 
-/// As [`run_scene`], also writing an extended-XYZ trajectory (file, every N steps).
+/// As [`run_scene`], also writing a trajectory (file, every N steps, format and units; atom ids
+/// from [`Scene::atom_ids`], type = body + 1).
 pub fn run_scene_with_dump(
     scene: &Scene,
     parallel: bool,
     progress: bool,
-    dump: Option<(&std::path::Path, u64)>,
+    dump: Option<&crate::output::dump::DumpTarget>,
 ) -> Result<RunResult> {
     let start = Instant::now();
     let dt = scene.time_step();
@@ -175,10 +176,11 @@ pub fn run_scene_with_dump(
     }
     let energy_initial = sim.energy();
     let mut dump = match dump {
-        Some((path, every)) if every > 0 => {
-            let mut d = crate::output::dump::Dump::create(path)?;
+        Some(t) if t.every > 0 => {
+            let mut d =
+                crate::output::dump::Dump::create_with(&t.path, t.options, Some(scene.atom_ids()))?;
             d.frame(&sim.system.particles, 0, 0.0)?;
-            Some((d, every))
+            Some((d, t.every))
         }
         _ => None,
     };

@@ -122,3 +122,27 @@ pub fn assert_same_particles(
     };
     assert!(q(pa) == q(pb), "{what}: orientations differ");
 }
+
+/// The Python interpreter (`$DUSTMD_PYTHON`, else `python3` on PATH) when it can import
+/// `module`; otherwise fail in CI (ci/test installs the module for that interpreter), print
+/// "skipped" elsewhere.
+pub fn python_with(module: &str) -> Option<String> {
+    let py = std::env::var("DUSTMD_PYTHON").unwrap_or_else(|_| "python3".into());
+    let why = match std::process::Command::new(&py)
+        .args(["-c", &format!("import {module}")])
+        .output()
+    {
+        Ok(o) if o.status.success() => return Some(py),
+        Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_string(),
+        Err(e) => e.to_string(),
+    };
+    if in_ci() {
+        panic!("CI is set but `{py}` cannot import {module} ({why}); ci/test installs it with `{py} -m pip install {module}`");
+    }
+    use std::io::Write as _;
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: `{py}` cannot import {module} ({why})"
+    );
+    None
+}
