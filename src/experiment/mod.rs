@@ -2,6 +2,7 @@
 
 pub mod accuracy;
 pub mod aggregate_collision;
+pub mod analyse;
 pub mod bench;
 pub mod bench_lammps;
 pub mod collide;

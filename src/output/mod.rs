@@ -3,6 +3,7 @@
 
 pub mod aggregate_io;
 pub mod dump;
+pub mod lammps_dump;
 pub mod svg;
 
 use crate::error::{Error, Result};
