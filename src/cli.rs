@@ -413,6 +413,11 @@ pub enum Command {
         /// Print a row every N steps (default: every step up to 20000 steps, then sparser).
         #[arg(long)]
         print_every: Option<u64>,
+        /// LAMMPS: also write a trajectory NAME.lammpstrj every N steps (and at step 0), the
+        /// LAMMPS text dump `dustmd analyse` reads (id type x y z radius vx vy vz omegax omegay
+        /// omegaz, 17 digits, sorted by id).
+        #[arg(long)]
+        dump_every: Option<u64>,
         /// LIGGGHTS thornton_ning: coefficientYieldRatio, a_y = ratio * r_i, in [0, 1].
         #[arg(long)]
         tn_yield_ratio: Option<f64>,
@@ -1208,6 +1213,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             out,
             name,
             print_every,
+            dump_every,
             tn_yield_ratio,
             tn_surface_energy,
             tn_restitution,
@@ -1225,11 +1231,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     if tn_yield_ratio.is_some() || tn_surface_energy.is_some() {
                         bail!("--tn-yield-ratio/--tn-surface-energy are LIGGGHTS thornton_ning options; use --code liggghts");
                     }
+                    if dump_every == Some(0) {
+                        bail!("--dump-every 0: must be >= 1 step");
+                    }
                     let mut o = harness::lammps::LammpsDeckOptions::named(&name);
                     o.print_every = print_every;
+                    o.trajectory_every = dump_every;
                     harness::lammps::write_lammps_deck(&sc, &o)?.files()
                 }
                 CodeArg::Liggghts => {
+                    if dump_every.is_some() {
+                        bail!("--dump-every: LAMMPS decks only (--code lammps)");
+                    }
                     let mut o = harness::liggghts::LiggghtsDeckOptions::named(&name);
                     o.print_every = print_every;
                     if let Some(yield_ratio) = tn_yield_ratio {

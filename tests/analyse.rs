@@ -2,6 +2,8 @@
 //! equal what `collide` measured for the same run, and what the harness measured from the dumps
 //! real `lmp` wrote for the agg_lammps case; bad dumps and flags are refused clearly.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -267,4 +269,71 @@ fn bad_dumps_and_flags_are_refused_with_file_line_and_range() {
     // the flags that only apply to a dump are refused without one
     let e = refused(&["run", "x.toml", "--length-unit", "um"]);
     assert!(e.contains("--dump-every"), "{e}");
+}
+
+#[test]
+fn analyse_of_a_live_lmp_trajectory_from_a_dustmd_deck() {
+    // `decks --dump-every`: the agg_lammps case at 0.1 m/s run in lmp with a trajectory; its
+    // last frame (step 3000) is the state the recorded write_dump holds, its first frame the
+    // initial state, so analyse finds the harness' measurement without --velocity.
+    use dustmd::harness::{cases::Case, lammps, run::Code};
+    if !common::have(Code::Lammps) {
+        return;
+    }
+    let case = Case::load(Path::new("reference_inputs/cases/agg_lammps")).unwrap();
+    let run = case
+        .runs()
+        .unwrap()
+        .into_iter()
+        .find(|r| r.name == "v0.1")
+        .unwrap();
+    let mut o = lammps::LammpsDeckOptions::named("v0.1");
+    o.trajectory_every = Some(1000);
+    let deck = lammps::write_lammps_deck(&run.scene, &o).unwrap();
+    assert!(deck.input.contains("dump            traj all custom 1000 v0.1.lammpstrj id type x y z radius vx vy vz omegax omegay omegaz"));
+    let d = tempfile::tempdir().unwrap();
+    for (f, text) in deck.files() {
+        std::fs::write(d.path().join(f), text).unwrap();
+    }
+    let out = Command::new("lmp")
+        .args(["-in", "in.v0.1", "-log", "none", "-screen", "none"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "lmp: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let traj = d.path().join("v0.1.lammpstrj");
+    let a = json(&["analyse", traj.to_str().unwrap(), "--json"]);
+    assert_eq!(a["units"], "si", "ITEM: UNITS si (dump_modify units yes)");
+    assert_eq!(
+        (a["frames_read"].as_u64(), a["timestep"].as_u64()),
+        (Some(4), Some(3000))
+    );
+    assert!(
+        (a["time"].as_f64().unwrap() - 6e-7).abs() < 1e-20,
+        "ITEM: TIME in s"
+    );
+    let rec: toml::Table = toml::from_str(
+        &std::fs::read_to_string("reference_inputs/cases/agg_lammps/recorded/ulp_spread.toml")
+            .unwrap(),
+    )
+    .unwrap();
+    let s = &rec["speeds"].as_array().unwrap()[0];
+    assert_eq!(s["velocity"].as_float(), Some(0.1));
+    let want = &s["reference"].as_array().unwrap()[0];
+    assert_eq!(a["outcome"].as_str(), want["outcome"].as_str());
+    // v_in from the first frame and the other mu formula: (n + 4) eps; lmp on another machine
+    // may differ from its recording by the case's reproduce tolerance, 2 x the measured spread
+    for (k, spread) in [("e", "spread_e"), ("e_v", "spread_e_v")] {
+        let tol = ((400 + 4) as f64 * f64::EPSILON).max(2.0 * s[spread].as_float().unwrap());
+        let w = want[k].as_float().unwrap();
+        assert!(
+            rel(num(&a, k), w) <= tol,
+            "{k}: {} vs {w} (tolerance {tol:.1e})",
+            a[k]
+        );
+    }
 }

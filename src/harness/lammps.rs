@@ -46,6 +46,10 @@ pub struct LammpsDeckOptions {
     /// Write the final state of every atom to `<name>.dump` (`write_dump … custom`, columns
     /// [`FINAL_DUMP_COLUMNS`], 17 significant digits, sorted by id).
     pub final_dump: bool,
+    /// Write a trajectory `<name>.lammpstrj` every this many steps (and at step 0): a LAMMPS
+    /// text dump with columns [`crate::output::dump::LAMMPS_COLUMNS`], sorted by id, 17
+    /// significant digits, with `ITEM: UNITS` and `ITEM: TIME` (what `dustmd analyse` reads).
+    pub trajectory_every: Option<u64>,
 }
 
 /// Columns of the final dump (`final_dump`): SI units (m, m/s, rad/s).
@@ -59,6 +63,7 @@ impl LammpsDeckOptions {
             print_every: None,
             torques: false,
             final_dump: false,
+            trajectory_every: None,
         }
     }
 }
@@ -441,6 +446,17 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         let _ = writeln!(w, "fix             omax all vector 1 v_overlap");
     }
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
+    if let Some(every) = opts.trajectory_every {
+        let cols = crate::output::dump::LAMMPS_COLUMNS;
+        let _ = writeln!(
+            w,
+            "dump            traj all custom {every} {name}.lammpstrj {cols}   # m, m/s, rad/s: dustmd analyse {name}.lammpstrj"
+        );
+        let _ = writeln!(
+            w,
+            "dump_modify     traj sort id format float %.17g units yes time yes"
+        );
+    }
     let _ = writeln!(w, "thermo          {}", (steps / 10).max(1));
     let _ = writeln!(w, "thermo_style    custom step time ke");
     let _ = writeln!(w, "run             {steps}");
