@@ -188,8 +188,8 @@ pub enum Command {
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
-        /// Write a trajectory every N steps: DIR/dump.xyz (extended XYZ with cell, for OVITO,
-        /// ASE, ParaView) or DIR/dump.lammpstrj (--dump-format lammps-dump).
+        /// Write a trajectory every N steps and at the end: DIR/dump.xyz (extended XYZ with
+        /// cell, for OVITO, ASE, ParaView) or DIR/dump.lammpstrj (--dump-format lammps-dump).
         #[arg(long)]
         dump_every: Option<u64>,
         /// Trajectory format [default: xyz]; needs --dump-every.

@@ -337,3 +337,54 @@ fn analyse_of_a_live_lmp_trajectory_from_a_dustmd_deck() {
         );
     }
 }
+
+#[test]
+fn run_writes_the_final_state_as_the_last_frame_and_analyse_reads_micrometres() {
+    // headon_force: two monomers at 0.1 m/s, stopped by "separated" between two frames
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("r");
+    let s = json(&[
+        "run",
+        "reference_inputs/scenes/headon_force.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--dump-every",
+        "1000",
+        "--dump-format",
+        "lammps-dump",
+        "--length-unit",
+        "um",
+        "--json",
+    ]);
+    assert_eq!(s["stopped_by"], "separated");
+    let steps = s["steps"].as_u64().unwrap();
+    assert_ne!(steps % 1000, 0, "the stop falls between two frames");
+    let dump = out.join("dump.lammpstrj");
+    let a = json(&[
+        "analyse",
+        dump.to_str().unwrap(),
+        "--length-unit",
+        "um",
+        "--json",
+    ]);
+    assert_eq!(
+        a["timestep"].as_u64(),
+        Some(steps),
+        "the final state is the last frame"
+    );
+    assert_eq!(
+        (a["outcome"].as_str(), a["separating"].as_bool()),
+        (Some("bounce"), Some(true))
+    );
+    assert_eq!(a["units"], "um");
+    // e_v = |V_1 - V_0| / v_in from the run's own centre-of-mass velocities; one monomer per
+    // body: m v / m and the difference, (n + 4) eps with n = 2
+    let v = |b: usize| s["bodies"][b]["com_velocity"][0].as_f64().unwrap();
+    let want = (v(1) - v(0)).abs() / num(&a, "v_in");
+    assert!(
+        rel(num(&a, "e_v"), want) <= 6.0 * f64::EPSILON,
+        "{} vs {want}",
+        a["e_v"]
+    );
+    assert!(rel(num(&a, "v_in"), 0.1) <= 6.0 * f64::EPSILON);
+}

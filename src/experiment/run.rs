@@ -256,7 +256,11 @@ pub fn run_scene_with_dump(
             }
         }
     }
-    if let Some((d, _)) = dump {
+    if let Some((mut d, n)) = dump {
+        // the final state is always the last frame (a stop between two frames included)
+        if sim.step % n != 0 {
+            d.frame(&sim.system.particles, sim.step, sim.time)?;
+        }
         d.finish()?;
     }
     let p = &sim.system.particles;
