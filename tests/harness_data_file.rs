@@ -175,3 +175,33 @@ fn lammps_data_bodies_refuse_what_a_body_cannot_hold() {
         assert!(e.contains("s.toml"), "{e}");
     }
 }
+
+#[test]
+fn atom_ids_are_the_data_files_or_1_to_n() {
+    // dumps write Scene::atom_ids(): the data file's ids in particle order (type 1 first, then
+    // ascending id), unless a body has none (monomers) or two data files share an id
+    let dir = tempfile::tempdir().unwrap();
+    let data = "t\n\n3 atoms\n2 atom types\n\nAtoms # sphere\n\n\
+                9 2 1.2e-6 2650 4e-6 0 0\n30 1 1.2e-6 2650 0 0 0\n7 1 1.2e-6 2650 -2e-6 0 0\n";
+    std::fs::write(dir.path().join("a.data"), data).unwrap();
+    let scene = |bodies: &str| {
+        let p = dir.path().join("s.toml");
+        let text = format!(
+            "version = 1\nmaterial = \"silica\"\n[model]\nnormal = {{ kind = \"jkr\", detach = \"force\" }}\n{bodies}[run]\ndt = 1e-11\nsteps = 1\n"
+        );
+        std::fs::write(&p, text).unwrap();
+        Scene::from_file(&p).unwrap()
+    };
+    let data_body = "[[bodies]]\nlammps_data = \"a.data\"\n";
+    assert_eq!(scene(data_body).atom_ids(), [7, 30, 9]);
+    let monomers = "[[bodies]]\nmonomers = [[1e-5, 0, 0]]\n";
+    assert_eq!(
+        scene(&format!("{data_body}{monomers}")).atom_ids(),
+        [1, 2, 3, 4]
+    );
+    assert_eq!(
+        scene(&format!("{data_body}{data_body}")).atom_ids(),
+        (1..=6).collect::<Vec<u64>>(),
+        "the same ids twice"
+    );
+}

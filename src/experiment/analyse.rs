@@ -271,9 +271,14 @@ fn labels(p: &Particles, m: &Material, detach: Detach) -> (Vec<usize>, f64) {
 pub fn analyse(path: &Path, o: &AnalyseOptions) -> Result<AnalyseResult, AnalyseError> {
     let m = &o.material;
     if let Err((field, valid)) = m.validate() {
+        let name = match field {
+            "density" => "--density",
+            "surface_energy" => "--surface-energy",
+            _ => "--material",
+        };
         return Err(AnalyseError::Option {
-            name: "material",
-            message: format!("{field} out of range"),
+            name,
+            message: format!("material {field} out of range"),
             valid,
         });
     }
