@@ -125,6 +125,45 @@ pub enum TnVariantArg {
     Liggghts,
 }
 
+/// Trajectory format (`--dump-format`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DumpFormatArg {
+    /// extended XYZ with cell (Lattice + Origin), id, type, radius, vel/velo, omega
+    Xyz,
+    /// LAMMPS text dump: ITEM: ATOMS id type x y z radius vx vy vz omegax omegay omegaz
+    LammpsDump,
+}
+
+/// Length unit of trajectories and dumps (`--length-unit`).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LengthUnitArg {
+    /// metre
+    M,
+    /// micrometre (velocities stay m/s = µm/µs, angular velocities rad/s, time s)
+    Um,
+}
+
+fn dump_options(
+    format: Option<DumpFormatArg>,
+    unit: Option<LengthUnitArg>,
+) -> output::dump::DumpOptions {
+    use output::dump::{DumpFormat, DumpOptions};
+    DumpOptions {
+        format: match format {
+            Some(DumpFormatArg::LammpsDump) => DumpFormat::LammpsDump,
+            _ => DumpFormat::Xyz,
+        },
+        length_unit: length_unit(unit),
+    }
+}
+
+fn length_unit(unit: Option<LengthUnitArg>) -> output::dump::LengthUnit {
+    match unit {
+        Some(LengthUnitArg::Um) => output::dump::LengthUnit::Micrometre,
+        _ => output::dump::LengthUnit::Metre,
+    }
+}
+
 /// Reference code of `dustmd decks`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum CodeArg {
@@ -149,7 +188,8 @@ pub enum Command {
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
-        /// Write an extended-XYZ trajectory DIR/dump.xyz (OVITO, ParaView) every N steps.
+        /// Write a trajectory every N steps and at the end: DIR/dump.xyz (extended XYZ with
+        /// cell, for OVITO, ASE, ParaView) or DIR/dump.lammpstrj (--dump-format lammps-dump).
         #[arg(long)]
         dump_every: Option<u64>,
         /// Write the full state to OUT/checkpoint.bin every N steps (N >= 1; atomically,
@@ -165,6 +205,13 @@ pub enum Command {
         /// exceeds 1e-2 of its unit (E_break for JKR); without it a warning goes to stderr.
         #[arg(long)]
         strict: bool,
+        /// Trajectory format [default: xyz]; needs --dump-every.
+        #[arg(long, value_enum, requires = "dump_every")]
+        dump_format: Option<DumpFormatArg>,
+        /// Length unit of the trajectory (positions, radius, cell) [default: m]; OVITO's
+        /// cluster and coordination analysis need um. Needs --dump-every.
+        #[arg(long, value_enum, requires = "dump_every")]
+        length_unit: Option<LengthUnitArg>,
     },
     /// Collide two silica monomers at a relative speed and report outcome and restitution.
     ///
@@ -250,7 +297,8 @@ pub enum Command {
         /// Aggregate collision: write the dissipation channels over time to this CSV.
         #[arg(long)]
         channels: Option<PathBuf>,
-        /// Write an extended-XYZ trajectory (OVITO, ParaView) to this file.
+        /// Write a trajectory (extended XYZ with cell, for OVITO, ASE, ParaView; or
+        /// --dump-format lammps-dump) to this file.
         #[arg(long)]
         dump: Option<PathBuf>,
         /// Aggregate collision: steps between trajectory frames (>= 1) [default: 1000].
@@ -261,6 +309,13 @@ pub enum Command {
         /// aggregates); without it a warning goes to stderr.
         #[arg(long)]
         strict: bool,
+        /// Trajectory format [default: xyz]; needs --dump.
+        #[arg(long, value_enum, requires = "dump")]
+        dump_format: Option<DumpFormatArg>,
+        /// Length unit of the trajectory (positions, radius, cell) [default: m]; OVITO's
+        /// cluster and coordination analysis need um. Needs --dump.
+        #[arg(long, value_enum, requires = "dump")]
+        length_unit: Option<LengthUnitArg>,
     },
     /// What accuracy costs in time: ladders of time steps (and Verlet skins) on a head-on
     /// monomer pair and an aggregate collision; errors of e, v_out and the largest tension
@@ -400,6 +455,11 @@ pub enum Command {
         /// Print a row every N steps (default: every step up to 20000 steps, then sparser).
         #[arg(long)]
         print_every: Option<u64>,
+        /// LAMMPS: also write a trajectory NAME.lammpstrj every N steps (and at step 0), the
+        /// LAMMPS text dump `dustmd analyse` reads (id type x y z radius vx vy vz omegax omegay
+        /// omegaz, 17 digits, sorted by id).
+        #[arg(long)]
+        dump_every: Option<u64>,
         /// LIGGGHTS thornton_ning: coefficientYieldRatio, a_y = ratio * r_i, in [0, 1].
         #[arg(long)]
         tn_yield_ratio: Option<f64>,
@@ -449,6 +509,46 @@ pub enum Command {
     Refs {
         #[command(subcommand)]
         command: RefsCommand,
+    },
+    /// Outcome, fragments, e and e_v of a two-body collision from a LAMMPS text dump (atom type
+    /// 1 = projectile, 2 = target; columns by name: id type x y z vx vy vz omegax omegay omegaz
+    /// [radius|diameter]), measured as `collide` measures them: the last frame (or --frame)
+    /// against the first (impact speed and rotation before). Fragments: pairs closer than
+    /// r_i + r_j + the JKR break distance of the material. Works on what `lmp` writes for a
+    /// deck of `dustmd decks` and on `collide --dump-format lammps-dump`.
+    Analyse {
+        /// LAMMPS text dump (units si, or see --length-unit).
+        dump: PathBuf,
+        /// Frame to analyse (0-based) [default: the last].
+        #[arg(long)]
+        frame: Option<usize>,
+        /// Impact speed v_in (m/s) [default: the relative centre-of-mass speed of the bodies in
+        /// the first frame]; needed for a one-frame dump.
+        #[arg(long)]
+        velocity: Option<f64>,
+        /// Material preset (masses from the radius and its density; break distance).
+        #[arg(long, default_value = "silica")]
+        material: String,
+        /// Density (kg/m^3) [default: the material's, silica 2650].
+        #[arg(long)]
+        density: Option<f64>,
+        /// Surface energy of ONE surface γ (J/m^2) [default: the material's, silica 0.020].
+        #[arg(long)]
+        surface_energy: Option<f64>,
+        /// Monomer radius (m) for dumps without a radius or diameter column [default: the
+        /// material's, silica 0.6e-6].
+        #[arg(long)]
+        radius: Option<f64>,
+        /// JKR break rule of the contact criterion [default: force, LAMMPS `jkr`].
+        #[arg(long, value_enum)]
+        detach: Option<DetachArg>,
+        /// Length unit of a dump without `ITEM: UNITS` [default: m]; um for dustmd's
+        /// --length-unit um (velocities m/s, angular velocities rad/s).
+        #[arg(long, value_enum)]
+        length_unit: Option<LengthUnitArg>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Analytic numbers of the default silica material: F_c, a0, δ0, δ_c, δ_po, E_break,
     /// v_stick for both detach rules, k_n, t_c, normal and sliding periods.
@@ -667,6 +767,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             checkpoint_every,
             restart,
             strict,
+            dump_format,
+            length_unit,
         } => {
             crate::simulation::check_threads("--threads", threads)?;
             if checkpoint_every == Some(0) {
@@ -679,9 +781,17 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     file.display()
                 );
             }
+            if dump_every == Some(0) {
+                bail!("--dump-every 0: the steps between frames must be >= 1");
+            }
             let sc = Scene::from_file(&scene)?;
             let checkpoint_path = out.join(crate::checkpoint::FILE_NAME);
-            let dump_path = out.join("dump.xyz");
+            let dump_options = dump_options(dump_format, length_unit);
+            let dump = dump_every.map(|every| output::dump::DumpTarget {
+                path: out.join(dump_options.format.run_file_name()),
+                every,
+                options: dump_options,
+            });
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads.max(1))
                 .build()
@@ -692,7 +802,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         &sc,
                         threads > 1,
                         !json,
-                        dump_every.map(|n| (dump_path.as_path(), n)),
+                        dump.as_ref(),
                         run::Checkpoints {
                             every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),
                             restart: restart.as_deref(),
@@ -790,6 +900,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             dump,
             dump_every,
             strict,
+            dump_format,
+            length_unit,
         } => {
             let aggregate_mode = projectile.is_some();
             let (mode, other) = if aggregate_mode {
@@ -909,7 +1021,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     thresholds: Default::default(),
                     record_every: if channels.is_some() { 200 } else { 0 },
                     parallel: threads.unwrap_or(1) > 1,
-                    dump: dump.clone().map(|p| (p, dump_every)),
+                    dump: dump.clone().map(|path| output::dump::DumpTarget {
+                        path,
+                        every: dump_every,
+                        options: dump_options(dump_format, length_unit),
+                    }),
                 };
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads.unwrap_or(1))
@@ -1245,12 +1361,58 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Analyse {
+            dump,
+            frame,
+            velocity,
+            material,
+            density,
+            surface_energy,
+            radius,
+            detach,
+            length_unit: unit,
+            json,
+        } => {
+            use crate::experiment::analyse;
+            let Some(mut m) = Material::preset(&material) else {
+                bail!(
+                    "--material `{material}`: valid presets: {}",
+                    Material::PRESETS.join(", ")
+                );
+            };
+            if let Some(d) = density {
+                m.density = d;
+            }
+            if let Some(g) = surface_energy {
+                m.surface_energy = g;
+            }
+            let o = analyse::AnalyseOptions {
+                material: m,
+                detach: match detach {
+                    Some(DetachArg::Displacement) => Detach::Displacement,
+                    _ => Detach::Force,
+                },
+                radius,
+                velocity,
+                frame,
+                length_unit: length_unit(unit),
+                thresholds: Default::default(),
+            };
+            let r = analyse::analyse(&dump, &o)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                print!("{}", analyse::report_text(&r));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Decks {
             scene,
             code,
             out,
             name,
             print_every,
+            dump_every,
             tn_yield_ratio,
             tn_surface_energy,
             tn_restitution,
@@ -1268,11 +1430,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     if tn_yield_ratio.is_some() || tn_surface_energy.is_some() {
                         bail!("--tn-yield-ratio/--tn-surface-energy are LIGGGHTS thornton_ning options; use --code liggghts");
                     }
+                    if dump_every == Some(0) {
+                        bail!("--dump-every 0: must be >= 1 step");
+                    }
                     let mut o = harness::lammps::LammpsDeckOptions::named(&name);
                     o.print_every = print_every;
+                    o.trajectory_every = dump_every;
                     harness::lammps::write_lammps_deck(&sc, &o)?.files()
                 }
                 CodeArg::Liggghts => {
+                    if dump_every.is_some() {
+                        bail!("--dump-every: LAMMPS decks only (--code lammps)");
+                    }
                     let mut o = harness::liggghts::LiggghtsDeckOptions::named(&name);
                     o.print_every = print_every;
                     if let Some(yield_ratio) = tn_yield_ratio {

@@ -507,6 +507,7 @@ fn estimate_prints_the_cost_and_writes_nothing() {
         "0",
     ]);
     assert_eq!(o.status.code(), Some(2));
+}
 
 /// Issue 13 item 3: a sweep run whose energy budget drifts warns (stderr, energy_drift_*
 /// columns) and `--strict` stops the sweep without logging it. Two 40-monomer lattice bodies at

@@ -284,7 +284,7 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         e,
         e_v,
         max_tensile_force: max_tension,
-        max_overlap: max_overlap,
+        max_overlap,
         contact_time: (contact_end - first_contact.unwrap_or(contact_end)) as f64 * dt,
         steps: sim.step,
         dt,

@@ -319,12 +319,13 @@ pub fn run_scene(scene: &Scene, parallel: bool, progress: bool) -> Result<RunRes
     run_scene_with_dump(scene, parallel, progress, None)
 }
 
-/// As [`run_scene`], also writing an extended-XYZ trajectory (file, every N steps).
+/// As [`run_scene`], also writing a trajectory (file, every N steps, format and units; atom ids
+/// from [`Scene::atom_ids`], type = body + 1).
 pub fn run_scene_with_dump(
     scene: &Scene,
     parallel: bool,
     progress: bool,
-    dump: Option<(&std::path::Path, u64)>,
+    dump: Option<&crate::output::dump::DumpTarget>,
 ) -> Result<RunResult> {
     run_scene_with(
         scene,
@@ -342,7 +343,7 @@ pub fn run_scene_checked(
     scene: &Scene,
     parallel: bool,
     progress: bool,
-    dump: Option<(&Path, u64)>,
+    dump: Option<&crate::output::dump::DumpTarget>,
     strict: bool,
 ) -> Result<RunResult> {
     run_scene_with(
@@ -370,7 +371,7 @@ pub fn run_scene_checkpointed(
     scene: &Scene,
     parallel: bool,
     progress: bool,
-    dump: Option<(&Path, u64)>,
+    dump: Option<&crate::output::dump::DumpTarget>,
     checkpoints: Checkpoints<'_>,
 ) -> Result<RunResult> {
     run_scene_with(scene, parallel, progress, dump, checkpoints, false)
@@ -382,7 +383,7 @@ pub fn run_scene_with(
     scene: &Scene,
     parallel: bool,
     progress: bool,
-    dump: Option<(&Path, u64)>,
+    dump: Option<&crate::output::dump::DumpTarget>,
     checkpoints: Checkpoints<'_>,
     strict: bool,
 ) -> Result<RunResult> {
@@ -394,8 +395,8 @@ pub fn run_scene_with(
             "an integer >= 1 (steps between checkpoints)",
         ));
     }
-    if let (Some(file), Some((_, n))) = (checkpoints.restart, dump) {
-        if n > 0 {
+    if let (Some(file), Some(t)) = (checkpoints.restart, dump) {
+        if t.every > 0 {
             return Err(Error::param(
                 "dump-every",
                 format!(
@@ -432,10 +433,11 @@ pub fn run_scene_with(
         .then(|| SceneIdentity::new(scene, &sim.system, dt));
     let scene_name = scene.source.display().to_string();
     let mut dump = match dump {
-        Some((path, every)) if every > 0 => {
-            let mut d = crate::output::dump::Dump::create(path)?;
+        Some(t) if t.every > 0 => {
+            let mut d =
+                crate::output::dump::Dump::create_with(&t.path, t.options, Some(scene.atom_ids()))?;
             d.frame(&sim.system.particles, 0, 0.0)?;
-            Some((d, every))
+            Some((d, t.every))
         }
         _ => None,
     };
@@ -547,7 +549,11 @@ pub fn run_scene_with(
         // before the dump is renamed into place: a refused run leaves no file
         d.check(&scene.source.display().to_string(), strict)?;
     }
-    if let Some((d, _)) = dump {
+    if let Some((mut d, n)) = dump {
+        // the final state is always the last frame (a stop between two frames included)
+        if sim.step % n != 0 {
+            d.frame(&sim.system.particles, sim.step, sim.time)?;
+        }
         d.finish()?;
     }
     let p = &sim.system.particles;
