@@ -2,6 +2,7 @@
 //! `dustmd bench --effects`).
 
 fn main() {
-    let rows = dustmd::experiment::bench::effect_costs(5e-6, 2000, 5).expect("benchmark scene");
+    let rows = dustmd::experiment::bench::effect_costs(5e-6, 2000, 5, &mut |l| eprintln!("{l}"))
+        .expect("benchmark scene");
     print!("{}", dustmd::experiment::bench::effect_table(&rows));
 }

@@ -1200,7 +1200,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             if bam2 {
                 use crate::experiment::bench;
-                let r = bench::bam2_collision(bam2_monomers, steps, rounds.max(1))?;
+                let r = bench::bam2_collision(bam2_monomers, steps, rounds.max(1), &mut |l| {
+                    eprintln!("{l}")
+                })?;
                 print!("{}", bench::bam2_table(&r));
                 if let Some(f) = &json {
                     output::write_json(f, &r)?;
@@ -1211,6 +1213,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 let r = crate::experiment::bench_lammps::vs_lammps(
                     vs_lammps_steps,
                     rounds.clamp(1, 5),
+                    &mut |l| eprintln!("{l}"),
                 )?;
                 print!("{}", crate::experiment::bench_lammps::table(&r));
                 if let Some(f) = &json {
@@ -1221,7 +1224,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             use crate::experiment::bench;
             let mut report = serde_json::Map::new();
             if effects || !scaling {
-                let rows = bench::effect_costs(ball_radius, steps, rounds.max(1))?;
+                let rows = bench::effect_costs(ball_radius, steps, rounds.max(1), &mut |l| {
+                    eprintln!("{l}")
+                })?;
                 print!("{}", bench::effect_table(&rows));
                 let mem = bench::memory_reports(ball_radius)?;
                 print!("\n{}", bench::memory_table(&mem));
@@ -1229,7 +1234,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 report.insert("memory".into(), serde_json::to_value(&mem)?);
             }
             if scaling {
-                let rows = bench::scaling(&[1_000, 10_000, 100_000], 3e6, rounds.clamp(1, 3))?;
+                let rows = bench::scaling(
+                    &[1_000, 10_000, 100_000],
+                    3e6,
+                    rounds.clamp(1, 3),
+                    &mut |l| eprintln!("{l}"),
+                )?;
                 print!("{}", bench::scaling_table(&rows));
                 report.insert("scaling".into(), serde_json::to_value(&rows)?);
             }

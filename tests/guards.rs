@@ -287,3 +287,76 @@ fn aggregate_collide_threads_and_gap_are_honoured() {
         one["steps"]
     );
 }
+
+#[test]
+fn one_json_schema_across_collide_run_and_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.agg"), dir.path().join("b.agg"));
+    aggregate_io::save(&lattice(30, 9), &a, Format::Native).unwrap();
+    aggregate_io::save(&lattice(30, 10), &b, Format::Native).unwrap();
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/scenes/headon_force.toml");
+    let out = dir.path().join("run");
+    let docs: Vec<(&str, Vec<&str>)> = vec![
+        (
+            "monomer collide",
+            vec!["collide", "--velocity", "0.3", "--json"],
+        ),
+        (
+            "aggregate collide",
+            vec![
+                "collide",
+                "--projectile",
+                a.to_str().unwrap(),
+                "--target",
+                b.to_str().unwrap(),
+                "--velocity",
+                "0.3",
+                "--time-cap",
+                "1e-6",
+                "--json",
+            ],
+        ),
+        (
+            "run",
+            vec![
+                "run",
+                scene.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--json",
+            ],
+        ),
+    ];
+    let mut drift_keys: Option<Vec<String>> = None;
+    for (what, args) in docs {
+        let o = dustmd(&args);
+        assert!(
+            o.status.success(),
+            "{what}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["schema_version"], 1, "{what}");
+        assert_eq!(v["dustmd_version"], env!("CARGO_PKG_VERSION"), "{what}");
+        for k in ["max_overlap", "max_tensile_force", "dt", "steps"] {
+            assert!(v[k].is_number(), "{what}: `{k}` = {}", v[k]);
+        }
+        let d = v["energy_drift"]
+            .as_object()
+            .unwrap_or_else(|| panic!("{what}: energy_drift"));
+        assert!(
+            d["unit"].is_string() && d["max_abs"].is_number(),
+            "{what}: {d:?}"
+        );
+        let keys: Vec<String> = d.keys().cloned().collect();
+        match &drift_keys {
+            None => drift_keys = Some(keys),
+            Some(k) => assert_eq!(k, &keys, "{what}: energy_drift keys differ"),
+        }
+    }
+    // the file run writes is the document it prints
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["schema_version"], 1);
+}

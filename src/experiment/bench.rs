@@ -160,7 +160,12 @@ fn time_steps(sim: &mut Simulation, steps: u64) -> Result<f64> {
 
 /// Measure the per-effect table on a ball of radius `ball_radius` (m), `steps` per round,
 /// `rounds` interleaved rounds (fastest kept).
-pub fn effect_costs(ball_radius: f64, steps: u64, rounds: usize) -> Result<Vec<EffectCost>> {
+pub fn effect_costs(
+    ball_radius: f64,
+    steps: u64,
+    rounds: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<EffectCost>> {
     let configs = effect_configs();
     let mut sims = vec![];
     for (_, model) in &configs {
@@ -179,7 +184,12 @@ pub fn effect_costs(ball_radius: f64, steps: u64, rounds: usize) -> Result<Vec<E
         }
     }
     let mut best = vec![f64::INFINITY; sims.len()];
-    for _ in 0..rounds {
+    for round in 0..rounds {
+        progress(&format!(
+            "effects: round {}/{rounds}, {} configurations of {steps} steps",
+            round + 1,
+            sims.len()
+        ));
         for (k, sim) in sims.iter_mut().enumerate() {
             best[k] = best[k].min(time_steps(sim, steps)?);
         }
@@ -406,7 +416,12 @@ pub fn ball_radius_for(n: usize) -> f64 {
 /// Monomer-steps/s of the full Wada model (with damping) on hcp balls of about `sizes`
 /// monomers, 1 thread and 2 threads, `rounds` interleaved rounds (fastest kept); each size runs
 /// about `work` monomer-steps per round.
-pub fn scaling(sizes: &[usize], work: f64, rounds: usize) -> Result<Vec<ScalingRow>> {
+pub fn scaling(
+    sizes: &[usize],
+    work: f64,
+    rounds: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<ScalingRow>> {
     let model = effect_configs()[4].1;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
@@ -432,6 +447,11 @@ pub fn scaling(sizes: &[usize], work: f64, rounds: usize) -> Result<Vec<ScalingR
         let mut best = [f64::INFINITY; 2];
         let mut cpu = [0.0; 2];
         for round in 0..=rounds {
+            progress(&format!(
+                "scaling: N = {monomers}, round {}/{} ({steps} steps on 1 and 2 threads)",
+                round + 1,
+                rounds + 1
+            ));
             for (k, sim) in sims.iter_mut().enumerate() {
                 let c0 = process_cpu_seconds();
                 let t = if k == 1 {
@@ -532,7 +552,12 @@ pub struct Bam2Bench {
 /// damping), dt = 3e-10 s, 1 thread: `rounds` fresh runs of `steps` steps from first touch (the
 /// fastest and the median are reported). 2000 steps cover 0.6 µm of approach, the early
 /// compression of the contact zone.
-pub fn bam2_collision(monomers_each: usize, steps: u64, rounds: usize) -> Result<Bam2Bench> {
+pub fn bam2_collision(
+    monomers_each: usize,
+    steps: u64,
+    rounds: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Bam2Bench> {
     use crate::aggregate::{self, Geometry, Kind, Size, Spec};
     use crate::experiment::aggregate_collision::{self, AggregateCollision};
     if steps == 0 {
@@ -581,6 +606,12 @@ pub fn bam2_collision(monomers_each: usize, steps: u64, rounds: usize) -> Result
     let mut contact_steps = 0.0;
     // rounds alternate the booking and the unbooked kernel
     for round in 0..2 * rounds.max(1) {
+        progress(&format!(
+            "bam2: round {}/{} ({})",
+            round + 1,
+            2 * rounds.max(1),
+            if round % 2 == 0 { "booked" } else { "unbooked" }
+        ));
         let mut sim = Simulation::new(
             aggregate_collision::build(&collision)?,
             RunOptions {

@@ -145,7 +145,7 @@ fn loop_time(log: &str) -> Option<f64> {
 /// Run the comparison with `steps` steps on each side, `rounds` times in alternation (lmp,
 /// dustmd 1 thread, unbooked, the ceiling pair, 2 threads); the fastest of each is kept, so a
 /// burst of load on the shared machine does not decide the ratio.
-pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
+pub fn vs_lammps(steps: u64, rounds: usize, progress: &mut dyn FnMut(&str)) -> Result<VsLammps> {
     if steps == 0 {
         return Err(Error::param("vs-lammps-steps", "0", ">= 1 steps per side"));
     }
@@ -198,11 +198,11 @@ pub fn vs_lammps(steps: u64, rounds: usize) -> Result<VsLammps> {
         (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let (mut contacts, mut n, mut version) = (0, 0, String::new());
     for round in 0..rounds.max(1) {
-        eprintln!(
-            "round {}/{}: lmp, dustmd (1 thread, unbooked, two at once, 2 threads)",
+        progress(&format!(
+            "vs-lammps: round {}/{}: lmp, dustmd (1 thread, unbooked, two at once, 2 threads)",
             round + 1,
             rounds.max(1)
-        );
+        ));
         // its loop time excludes start-up and set-up
         let (run, _) = deck.run(&lmp_opts).map_err(|e| {
             Error::param(
