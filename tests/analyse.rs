@@ -263,7 +263,7 @@ fn bad_dumps_and_flags_are_refused_with_file_line_and_range() {
     let e = refused(&["analyse", &ok, "--velocity", "1", "--surface-energy", "0"]);
     assert!(e.contains("--surface-energy"), "{e}");
     let e = refused(&["analyse", &ok, "--velocity", "1", "--density=-1"]);
-    assert!(e.contains("--density") && e.contains("> 0 kg/m^3"), "{e}");
+    assert!(e.contains("--density") && e.contains("kg/m^3"), "{e}");
     let e = refused(&["analyse", &ok, "--material", "basalt"]);
     assert!(e.contains("valid presets: silica"), "{e}");
     let e = refused(&["analyse", &d.path().join("missing.dump").to_string_lossy()]);

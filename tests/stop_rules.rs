@@ -59,7 +59,14 @@ fn derived_stop_times_grow_with_size_and_slowness() {
     };
     let (s, l) = (t(&small, 0.1), t(&large, 0.1));
     assert!(l.crossing > 1.9 * s.crossing, "{s:?} {l:?}"); // R ∝ N^(1/3): 10^(1/3) = 2.15
-    assert!(l.time_cap > s.time_cap && l.settle_time > s.settle_time);
+    assert!(l.time_cap >= s.time_cap && l.settle_time >= s.settle_time);
+    for t in [s, l] {
+        let cap = (aggregate_collision::CAP_CROSSINGS * t.crossing + t.clearing)
+            .max(aggregate_collision::TIME_CAP_FLOOR);
+        let settle = (aggregate_collision::SETTLE_CROSSINGS * t.crossing)
+            .max(aggregate_collision::SETTLE_TIME_FLOOR);
+        assert_eq!((t.time_cap, t.settle_time), (cap, settle));
+    }
     let slow = t(&small, 0.01);
     assert_eq!(slow.crossing, s.crossing);
     assert!((slow.clearing / s.clearing - 10.0).abs() < 1e-12);

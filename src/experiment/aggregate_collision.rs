@@ -174,6 +174,11 @@ pub const SLOWEST_REBOUND: f64 = 0.05;
 pub const CAP_CROSSINGS: f64 = 60.0;
 /// Settle time in body crossing times.
 pub const SETTLE_CROSSINGS: f64 = 6.0;
+/// Floors of the derived times (s): the fixed defaults used before, checked on the
+/// 2000-monomer study; small bodies of soft models (the LAMMPS family's rolling springs are
+/// ~20x slower than the normal one) need them, the crossing time alone is too short there.
+pub const TIME_CAP_FLOOR: f64 = 2e-5;
+pub const SETTLE_TIME_FLOOR: f64 = 2e-6;
 /// A joined pair has settled only when the kinetic energy about its centre of mass that is not
 /// rigid rotation of the whole (vibration, relative sliding/rolling/spin of the bodies) is at
 /// most this fraction of the impact energy.
@@ -189,10 +194,11 @@ pub struct StopTimes {
     /// Time to open [`SEPARATION_GAP`] at [`SLOWEST_REBOUND`] × v (s).
     pub clearing: f64,
     /// Time after first contact after which a pair still together counts as stuck:
-    /// [`CAP_CROSSINGS`] crossings + clearing (s).
+    /// [`CAP_CROSSINGS`] crossings + clearing, at least [`TIME_CAP_FLOOR`] (s).
     pub time_cap: f64,
     /// A joined pair with no contact change for this long (and little non-rigid motion,
-    /// [`SETTLE_ENERGY_FRACTION`]) has settled: [`SETTLE_CROSSINGS`] crossings (s).
+    /// [`SETTLE_ENERGY_FRACTION`]) has settled: [`SETTLE_CROSSINGS`] crossings, at least
+    /// [`SETTLE_TIME_FLOOR`] (s).
     pub settle_time: f64,
 }
 
@@ -217,8 +223,8 @@ pub fn stop_times(
     StopTimes {
         crossing,
         clearing,
-        time_cap: CAP_CROSSINGS * crossing + clearing,
-        settle_time: SETTLE_CROSSINGS * crossing,
+        time_cap: (CAP_CROSSINGS * crossing + clearing).max(TIME_CAP_FLOOR),
+        settle_time: (SETTLE_CROSSINGS * crossing).max(SETTLE_TIME_FLOOR),
     }
 }
 

@@ -573,6 +573,8 @@ pub struct Estimate {
     pub jobs: usize,
     pub wall_s_min_jobs: f64,
     pub wall_s_max_jobs: f64,
+    /// Sample 0's stop times per velocity: (v m/s, time cap s, settle time s).
+    pub stop_times: Vec<(f64, f64, f64)>,
 }
 
 /// Time `probe_steps` steps of one run of `spec` and extrapolate to the whole sweep with
@@ -607,6 +609,7 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
     // the step bounds depend on the sample (body size) and the speed, not on the orientation:
     // one pair of aggregates per sample
     let (mut steps_min, mut steps_max) = (0u64, 0u64);
+    let mut stop_times = vec![];
     let runs = spec.runs().len();
     let samples = spec
         .runs()
@@ -631,14 +634,19 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
                 &base.target,
                 v,
             );
+            let settle = spec.settle_time.unwrap_or(derived.settle_time);
             let c = AggregateCollision {
                 velocity: v,
+                settle_time: settle,
                 time_cap: spec.time_cap.unwrap_or(derived.time_cap),
                 projectile: vec![],
                 target: vec![],
                 ..base.clone()
             };
             let (approach, cap) = aggregate_collision::step_bounds(&c);
+            if sample == 0 {
+                stop_times.push((v, c.time_cap, c.settle_time));
+            }
             steps_min += spec.orientations as u64 * (approach + c.hold_steps);
             steps_max += spec.orientations as u64 * cap;
         }
@@ -663,12 +671,18 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
         jobs,
         wall_s_min_jobs: ms_min / rate * waves,
         wall_s_max_jobs: ms_max / rate * waves,
+        stop_times,
     })
 }
 
 /// The estimate as text.
 pub fn estimate_text(e: &Estimate) -> String {
     let h = |s: f64| s / 3600.0;
+    let stops: Vec<String> = e
+        .stop_times
+        .iter()
+        .map(|(v, cap, settle)| format!("{v} m/s: cap {cap:.3e} s, settle {settle:.3e} s"))
+        .collect();
     format!(
         "runs                 {}\n\
          monomers per run     {} (sample 0)\n\
@@ -676,7 +690,8 @@ pub fn estimate_text(e: &Estimate) -> String {
          steps                {} .. {} (each run: approach + hold .. approach + time cap)\n\
          monomer-steps        {:.3e} .. {:.3e}\n\
          wall time, 1 core    {:.2} .. {:.2} h\n\
-         wall time, {} jobs    {:.2} .. {:.2} h (runs in waves of {}; concurrent runs share memory bandwidth)\n",
+         wall time, {} jobs    {:.2} .. {:.2} h (runs in waves of {}; concurrent runs share memory bandwidth)\n\
+         stop times (s0)      {}\n",
         e.runs,
         e.monomers,
         e.probe_steps,
@@ -691,7 +706,8 @@ pub fn estimate_text(e: &Estimate) -> String {
         e.jobs,
         h(e.wall_s_min_jobs),
         h(e.wall_s_max_jobs),
-        e.jobs
+        e.jobs,
+        stops.join("; ")
     )
 }
 
