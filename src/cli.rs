@@ -76,6 +76,18 @@ pub enum SweepCommand {
         #[arg(long, default_value = "sweep-merged")]
         out: PathBuf,
     },
+    /// Compare finished sweeps that differ in one thing (body size, a model or preparation
+    /// choice): per speed e_v ± 2σ, outcomes, inter-body contacts, channel shares and Δe_v
+    /// against the first; writes OUT/compare.txt, compare.csv and e_v_vs_size.svg.
+    Compare {
+        /// Finished sweep directories (each with spec.toml and runs.csv); the first is the
+        /// reference of Δe_v.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "sweep-compare")]
+        out: PathBuf,
+    },
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
@@ -1325,6 +1337,23 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             let rows = match merge {
+                Some(SweepCommand::Compare { dirs, out }) => {
+                    use crate::experiment::compare;
+                    let rows = compare::compare(&dirs)?;
+                    let text = compare::table(&rows);
+                    output::write_atomic(&out.join("compare.txt"), text.as_bytes())?;
+                    output::write_csv(&out.join("compare.csv"), &rows)?;
+                    output::write_atomic(
+                        &out.join("e_v_vs_size.svg"),
+                        compare::plot_by_size(&rows).to_svg().as_bytes(),
+                    )?;
+                    print!("{text}");
+                    println!(
+                        "wrote {}/compare.txt, compare.csv, e_v_vs_size.svg",
+                        out.display()
+                    );
+                    return Ok(ExitCode::SUCCESS);
+                }
                 Some(SweepCommand::Merge { dirs, out }) => {
                     let rows = sweep::merge(&dirs, &out)?;
                     let spec = sweep::SweepSpec::from_file(&out.join("spec.toml"))?;

@@ -560,3 +560,38 @@ fn sweep_rows_carry_the_energy_drift_and_strict_refuses_a_drifting_run() {
         "the refused run is not logged"
     );
 }
+
+#[test]
+fn compare_reads_finished_sweeps_and_reports_e_v_per_speed() {
+    let d = tempfile::tempdir().unwrap();
+    let (_, full) = tiny_full(d.path());
+    let out = d.path().join("cmp");
+    let f = full.to_str().unwrap();
+    let o = dustmd(&["sweep", "compare", f, f, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = read(&out.join("compare.csv"));
+    let summary = read(&full.join("summary.csv"));
+    let head: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let mut rd = csv::Reader::from_reader(csv.as_bytes());
+    let h = rd.headers().unwrap().clone();
+    let at = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 6, "two sweeps x three speeds");
+    for (k, line) in summary.lines().skip(1).enumerate() {
+        let s: Vec<&str> = line.split(',').collect();
+        // the first sweep's e_v is its summary's; the second, the same sweep, differs by 0
+        assert_eq!(rows[k][at("e_v")], *s[col("e_v_mean")], "speed {k}");
+        assert_eq!(rows[k][at("monomers")].parse::<f64>().unwrap(), 12.0);
+        let d2: f64 = rows[k + 3][at("delta_e_v")].parse().unwrap();
+        assert!(d2 == 0.0 || d2.is_nan(), "{d2}");
+    }
+    assert!(read(&out.join("e_v_vs_size.svg")).contains("monomers per body"));
+    let o = dustmd(&[
+        "sweep",
+        "compare",
+        d.path().join("nothing").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nothing"), "{}", stderr(&o));
+}

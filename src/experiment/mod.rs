@@ -6,6 +6,7 @@ pub mod analyse;
 pub mod bench;
 pub mod bench_lammps;
 pub mod collide;
+pub mod compare;
 pub mod fit;
 pub mod run;
 pub mod sweep;

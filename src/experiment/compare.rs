@@ -1,0 +1,214 @@
+//! Compare finished sweeps that differ in one thing (body size, a model or preparation choice):
+//! per speed, e_v (mean ± 2σ of the mean over bounces), outcome counts, inter-body contacts and
+//! the share of the impact energy in each dissipation channel, and the change of e_v against
+//! the first sweep with its uncertainty. `dustmd sweep compare DIR... --out OUT`.
+
+use crate::error::{Error, Result};
+use crate::experiment::sweep::{summarise, RunRow, SweepSpec};
+use crate::output::svg::{Plot, Series, Style, COLORS};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// One speed of one sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// Directory name of the sweep.
+    pub sweep: String,
+    /// Monomers per body (mean of projectile and target over the runs).
+    pub monomers: f64,
+    pub velocity: f64,
+    pub runs: usize,
+    pub bounces: usize,
+    pub sticks: usize,
+    pub fragmentations: usize,
+    pub misses: usize,
+    /// Mean e_v over bounces and its 2σ error of the mean (NaN with no / one bounce).
+    pub e_v: f64,
+    pub e_v_err2: f64,
+    /// Mean e with rotation over bounces and its 2σ error of the mean.
+    pub e: f64,
+    pub e_err2: f64,
+    /// e_v − e_v of the first sweep at this speed, and the 2σ error of the difference.
+    pub delta_e_v: f64,
+    pub delta_e_v_err2: f64,
+    /// Mean over runs of the peak number of inter-body contacts, and of those made.
+    pub inter_body_peak: f64,
+    pub inter_body_made: f64,
+    /// Mean over runs of the dissipated energy per channel over the impact energy K0.
+    pub share_hysteresis: f64,
+    pub share_damping: f64,
+    pub share_sliding: f64,
+    pub share_rolling: f64,
+    pub share_twisting: f64,
+}
+
+/// Read a finished sweep directory: its spec copy and runs.csv.
+pub fn read_sweep(dir: &Path) -> Result<(SweepSpec, Vec<RunRow>)> {
+    let spec = SweepSpec::from_file(&dir.join("spec.toml"))?;
+    let path = dir.join("runs.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let mut rows = vec![];
+    for (k, r) in rd.deserialize::<RunRow>().enumerate() {
+        rows.push(r.map_err(|e| Error::Output {
+            path: path.clone(),
+            message: format!("row {}: {e}", k + 2),
+        })?);
+    }
+    if rows.is_empty() {
+        return Err(Error::Output {
+            path,
+            message: "no finished run".into(),
+        });
+    }
+    Ok((spec, rows))
+}
+
+fn mean(xs: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in xs {
+        s += x;
+        n += 1;
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+/// Compare the sweeps in `dirs` (the first is the reference of the differences).
+pub fn compare(dirs: &[PathBuf]) -> Result<Vec<CompareRow>> {
+    if dirs.is_empty() {
+        return Err(Error::param(
+            "DIR",
+            "no sweep",
+            "one or more sweep directories",
+        ));
+    }
+    let mut out: Vec<CompareRow> = vec![];
+    let mut first: Vec<(f64, f64, f64)> = vec![];
+    for (k, dir) in dirs.iter().enumerate() {
+        let (spec, rows) = read_sweep(dir)?;
+        let name = dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let summary = summarise(&spec, &rows);
+        for s in &summary {
+            let at: Vec<&RunRow> = rows.iter().filter(|r| r.velocity == s.velocity).collect();
+            if at.is_empty() {
+                continue;
+            }
+            let share =
+                |f: fn(&RunRow) -> f64| mean(at.iter().map(|r| f(r) / r.initial_kinetic_energy));
+            let (delta, delta_err) = match first.iter().find(|f| f.0 == s.velocity) {
+                Some(&(_, e0, err0)) if k > 0 => {
+                    (s.e_v_mean - e0, (s.e_v_err2.powi(2) + err0.powi(2)).sqrt())
+                }
+                _ => (0.0, 0.0),
+            };
+            if k == 0 {
+                first.push((s.velocity, s.e_v_mean, s.e_v_err2));
+            }
+            out.push(CompareRow {
+                sweep: name.clone(),
+                monomers: mean(
+                    at.iter()
+                        .map(|r| 0.5 * (r.n_projectile + r.n_target) as f64),
+                ),
+                velocity: s.velocity,
+                runs: at.len(),
+                bounces: s.bounces,
+                sticks: s.sticks,
+                fragmentations: s.fragmentation_one + s.fragmentation_both,
+                misses: s.misses,
+                e_v: s.e_v_mean,
+                e_v_err2: s.e_v_err2,
+                e: s.e_mean,
+                e_err2: s.e_err2,
+                delta_e_v: if k == 0 { 0.0 } else { delta },
+                delta_e_v_err2: if k == 0 { 0.0 } else { delta_err },
+                inter_body_peak: mean(at.iter().map(|r| r.inter_body_peak as f64)),
+                inter_body_made: mean(at.iter().map(|r| r.inter_body_made as f64)),
+                share_hysteresis: share(|r| r.dissipated_hysteresis),
+                share_damping: share(|r| r.dissipated_damping),
+                share_sliding: share(|r| r.dissipated_sliding),
+                share_rolling: share(|r| r.dissipated_rolling),
+                share_twisting: share(|r| r.dissipated_twisting),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The comparison as a table, grouped by speed.
+pub fn table(rows: &[CompareRow]) -> String {
+    let mut speeds: Vec<f64> = rows.iter().map(|r| r.velocity).collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:>8} {:<14} {:>8} {:>4} {:>3} {:>3} {:>3} {:>7} {:>6} {:>7} {:>6} {:>7} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "v (m/s)", "sweep", "N/body", "runs", "bnc", "stk", "frg", "e_v", "±2σ", "e", "±2σ",
+        "Δe_v", "±2σ", "peak", "hyst", "damp", "slide", "roll", "twist"
+    );
+    for v in speeds {
+        for r in rows.iter().filter(|r| r.velocity == v) {
+            let _ = writeln!(
+                s,
+                "{:>8} {:<14} {:>8.0} {:>4} {:>3} {:>3} {:>3} {:>7.4} {:>6.4} {:>7.4} {:>6.4} {:>+7.4} {:>6.4} {:>5.1} {:>5.3} {:>5.3} {:>5.3} {:>5.3} {:>5.3}",
+                r.velocity, r.sweep, r.monomers, r.runs, r.bounces, r.sticks, r.fragmentations,
+                r.e_v, r.e_v_err2, r.e, r.e_err2, r.delta_e_v, r.delta_e_v_err2, r.inter_body_peak,
+                r.share_hysteresis, r.share_damping, r.share_sliding, r.share_rolling,
+                r.share_twisting
+            );
+        }
+    }
+    s.push_str(
+        "e_v, e: mean over bounces ± 2σ of the mean; Δe_v against the first sweep; peak: mean \
+         peak number of inter-body contacts; channel columns: dissipated energy / K0 (mean over runs)\n",
+    );
+    s
+}
+
+/// e_v against monomers per body, one series per speed.
+pub fn plot_by_size(rows: &[CompareRow]) -> Plot {
+    let mut speeds: Vec<f64> = rows.iter().map(|r| r.velocity).collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let series = speeds
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| Series {
+            name: format!("v = {v} m/s"),
+            points: rows
+                .iter()
+                .filter(|r| r.velocity == v && r.e_v.is_finite())
+                .map(|r| {
+                    (
+                        r.monomers,
+                        r.e_v,
+                        if r.e_v_err2.is_finite() {
+                            r.e_v_err2
+                        } else {
+                            0.0
+                        },
+                    )
+                })
+                .collect(),
+            style: Style::Points,
+            color: COLORS[k % COLORS.len()],
+        })
+        .collect();
+    Plot {
+        title: "e_v against body size (mean ± 2σ of the mean over bounces)".into(),
+        x_label: "monomers per body".into(),
+        y_label: "e_v".into(),
+        x_log: true,
+        y_log: false,
+        series,
+    }
+}
