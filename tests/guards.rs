@@ -2,7 +2,9 @@
 //! parameter's range and the "miss" outcome, aggregate files cut or edited (geometry check),
 //! and flags that do not apply to a mode of `collide`.
 
-use dustmd::aggregate::{generate, Aggregate, Geometry, Kind, Packing, Size, Spec};
+mod common;
+use common::lattice;
+use dustmd::aggregate::Geometry;
 use dustmd::experiment::aggregate_collision::{self, AggregateCollision};
 use dustmd::material::Material;
 use dustmd::output::aggregate_io::{self, Format};
@@ -15,19 +17,6 @@ fn dustmd(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .unwrap()
-}
-
-fn lattice(n: usize, seed: u64) -> Aggregate {
-    generate(&Spec {
-        kind: Kind::Lattice {
-            packing: Packing::Hcp,
-            filling: Some(0.55),
-        },
-        size: Size::Monomers(n),
-        seed,
-        geometry: Geometry::equilibrium(&Material::SILICA),
-    })
-    .unwrap()
 }
 
 fn collision(

@@ -2,23 +2,12 @@
 //! grow with the size and as the speed falls, and on a small size ladder no run classed
 //! "stick" would have separated with twice the time cap and twice the settle time.
 
-use dustmd::aggregate::{generate, Aggregate, Geometry, Kind, Packing, Size, Spec};
+mod common;
+use common::lattice;
+use dustmd::aggregate::Aggregate;
 use dustmd::experiment::aggregate_collision::{self, stop_times, AggregateCollision};
 use dustmd::material::Material;
 use nalgebra::UnitQuaternion;
-
-fn lattice(n: usize, seed: u64) -> Aggregate {
-    generate(&Spec {
-        kind: Kind::Lattice {
-            packing: Packing::Hcp,
-            filling: Some(0.55),
-        },
-        size: Size::Monomers(n),
-        seed,
-        geometry: Geometry::equilibrium(&Material::SILICA),
-    })
-    .unwrap()
-}
 
 fn collision(n: usize, v: f64, stretch: f64) -> AggregateCollision {
     let material = Material::SILICA;

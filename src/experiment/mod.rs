@@ -7,6 +7,7 @@ pub mod bench;
 pub mod bench_lammps;
 pub mod collide;
 pub mod compare;
+pub mod dustsimulation;
 pub mod fit;
 pub mod run;
 pub mod sweep;

@@ -146,3 +146,18 @@ pub fn python_with(module: &str) -> Option<String> {
     );
     None
 }
+
+/// An hcp lattice aggregate of `n` silica monomers at filling 0.55 from `seed`.
+pub fn lattice(n: usize, seed: u64) -> dustmd::aggregate::Aggregate {
+    use dustmd::aggregate::{generate, Geometry, Kind, Packing, Size, Spec};
+    generate(&Spec {
+        kind: Kind::Lattice {
+            packing: Packing::Hcp,
+            filling: Some(0.55),
+        },
+        size: Size::Monomers(n),
+        seed,
+        geometry: Geometry::equilibrium(&dustmd::material::Material::SILICA),
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
