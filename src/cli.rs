@@ -585,6 +585,14 @@ pub enum RefsCommand {
         /// Directory of the cases.
         #[arg(long, default_value = harness::cases::CASES_DIR)]
         cases_dir: PathBuf,
+        /// Re-record instead the self-regression gate of the Wada model
+        /// (reference_inputs/regression/wada2000: dustmd's own aggregate collisions and their
+        /// one-ulp spread) and print what changed.
+        #[arg(long, conflicts_with = "case")]
+        regression: bool,
+        /// Perturbed copies per speed that measure the spread (with --regression).
+        #[arg(long, default_value_t = 2, requires = "regression")]
+        copies: usize,
     },
 }
 
@@ -1615,8 +1623,27 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             })
         }
         Command::Refs {
-            command: RefsCommand::Update { case, cases_dir },
+            command:
+                RefsCommand::Update {
+                    case,
+                    cases_dir,
+                    regression,
+                    copies,
+                },
         } => {
+            if regression {
+                use crate::experiment::regression;
+                if copies == 0 {
+                    bail!("--copies 0: the spread needs at least 1 perturbed copy");
+                }
+                let dir = std::path::Path::new(regression::DIR);
+                let old = regression::read(dir).ok();
+                let new = regression::record(dir, copies, &mut |l| eprintln!("{l}"))?;
+                print!("{}", regression::diff(old.as_ref(), &new));
+                output::write_json(&dir.join("recorded.json"), &new)?;
+                println!("wrote {}/recorded.json", dir.display());
+                return Ok(ExitCode::SUCCESS);
+            }
             harness::cases::command::refs_update(
                 &cases_dir,
                 case.as_deref(),

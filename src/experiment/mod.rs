@@ -9,5 +9,6 @@ pub mod collide;
 pub mod compare;
 pub mod dustsimulation;
 pub mod fit;
+pub mod regression;
 pub mod run;
 pub mod sweep;
