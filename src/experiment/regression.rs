@@ -198,7 +198,8 @@ pub fn violations(pinned: &PinnedRun, now: &AggregateCollisionResult) -> Vec<Str
             continue;
         }
         let tol = tolerance(*want, *spread);
-        if !((have - want).abs() <= tol) {
+        let within = (have - want).abs() <= tol;
+        if !within {
             out.push(format!(
                 "{name} {have:e} (recorded {want:e}, |diff| {:e} > tolerance {tol:e} = {SPREAD_FACTOR} x the one-ulp spread)",
                 (have - want).abs()
