@@ -393,9 +393,11 @@ pub enum Command {
     /// coordination number. Contacts are placed at the JKR equilibrium overlap δ0.
     Generate(GenerateArgs),
     /// e(v) sweep of aggregate collisions: samples × orientations × velocities from a spec file
-    /// (format in the README). Writes runs.csv (one row per run), summary.csv (per velocity:
-    /// mean e, 2σ error of the mean, outcome counts), fits.json (power laws e = a v^b in the
-    /// spec's windows), e_v.svg, outcomes.svg, channels.svg and channels/<run>.csv.
+    /// (format in the README). Writes runs.csv (one row per run: outcome, e_v, e, inter-body
+    /// contacts, channels, drift), summary.csv (per velocity: mean e_v and e with 2σ errors of
+    /// the mean, outcome counts), fits.json (power laws e_v = a v^b in the spec's windows,
+    /// default the reference study's [0.01, 0.07] and [0.05, 0.33] m/s), e_v.svg, outcomes.svg,
+    /// channels.svg and channels/<run>.csv. `--estimate` prints what a spec costs first.
     /// Interrupted sweeps continue with --resume; `--shard I/N` runs one slice (e.g. a SLURM
     /// array task) and `dustmd sweep merge DIR...` joins the slices.
     #[command(args_conflicts_with_subcommands = true)]
