@@ -595,3 +595,23 @@ fn compare_reads_finished_sweeps_and_reports_e_v_per_speed() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("nothing"), "{}", stderr(&o));
 }
+
+#[test]
+fn every_shipped_sweep_spec_parses() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_inputs");
+    let mut stack = vec![root.join("sweeps"), root.join("regression")];
+    let mut n = 0;
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                dustmd::experiment::sweep::SweepSpec::from_file(&p)
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 15, "{n} specs");
+}
