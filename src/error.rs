@@ -67,7 +67,7 @@ pub enum Error {
 
     /// A checkpoint of `dustmd run` cannot be read, written or continued from.
     #[error(transparent)]
-    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    Checkpoint(#[from] crate::engine::checkpoint::CheckpointError),
 
     /// Any other failure of an output writer.
     #[error("{path}: {message}")]

@@ -1,7 +1,7 @@
 //! Fragments (connected components of the contact graph), their rigid-body kinematics, the
 //! collision outcome and the coefficient of restitution (physics.md §9).
 
-use crate::system::Particles;
+use crate::engine::system::Particles;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 

@@ -9,25 +9,16 @@
 //! SI units throughout.
 
 pub mod aggregate;
-pub mod checkpoint;
-pub mod cli;
 pub mod contact;
-pub mod contact_list;
+pub mod engine;
 pub mod error;
 pub mod experiment;
-pub mod forces;
 pub mod fragments;
 pub mod harness;
-pub mod integrate;
 pub mod material;
-pub mod neighbor;
-pub mod observe;
 pub mod output;
 pub mod preset;
 pub mod scene;
-pub mod simulation;
-pub mod system;
-pub mod team;
 pub mod theory;
 
 pub use error::{Error, Result};

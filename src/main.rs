@@ -1,5 +1,7 @@
 //! `dustmd` command line: parse, call the library.
 
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    dustmd::cli::main()
+    cli::main()
 }

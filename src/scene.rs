@@ -6,7 +6,7 @@
 //! ONE BODY PER ATOM TYPE, in ascending type order, monomers in ascending atom id, with the
 //! per-atom velocities and angular velocities of its Velocities section (zero without one);
 //! each type must have a single diameter and the material's density
-//! ([`crate::harness::data_file`]).
+//! ([`crate::output::data_file`]).
 //! See the README for the format; an example:
 //!
 //! ```toml
@@ -431,7 +431,7 @@ impl Scene {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Auto { fraction } => {
                 let sys = self.build_system();
-                let (limit, _) = crate::simulation::dt_limit(&sys);
+                let (limit, _) = crate::engine::simulation::dt_limit(&sys);
                 limit / crate::theory::DT_LIMIT_FRACTION * fraction
             }
         }
@@ -459,8 +459,8 @@ impl Scene {
     }
 
     /// Build the particle system (types: one per distinct radius).
-    pub fn build_system(&self) -> crate::system::System {
-        use crate::system::{ParticleSpec, ParticleType, System};
+    pub fn build_system(&self) -> crate::engine::system::System {
+        use crate::engine::system::{ParticleSpec, ParticleType, System};
         let mut types: Vec<ParticleType> = vec![];
         let mut specs = vec![];
         for (b, body) in self.bodies.iter().enumerate() {
@@ -1022,14 +1022,14 @@ fn lammps_data_bodies(
     })?;
     let base = c.file.parent().unwrap_or(Path::new(""));
     let path = base.join(name);
-    let data = crate::harness::data_file::DataFile::read(&path).map_err(|e| {
+    let data = crate::output::data_file::DataFile::read(&path).map_err(|e| {
         c.value_err(
             &key,
             e.to_string(),
             "an atom_style sphere data file (README, LAMMPS data files)",
         )
     })?;
-    let mut by_type: Vec<Vec<&crate::harness::data_file::DataAtom>> =
+    let mut by_type: Vec<Vec<&crate::output::data_file::DataAtom>> =
         vec![vec![]; data.atom_types as usize];
     for a in &data.atoms {
         by_type[a.kind as usize - 1].push(a);

@@ -370,8 +370,8 @@ mod tests {
     #[test]
     fn damping_shortens_the_stable_step() {
         use crate::contact::Damping;
+        use crate::engine::system::{ParticleType, System};
         use crate::experiment::collide::default_dt;
-        use crate::system::{ParticleType, System};
         assert_eq!(damped_step_factor(0.0), 1.0);
         assert!((damped_step_factor(1e6) * 2e6 - 1.0).abs() < 1e-9);
         let m = Material::SILICA;
@@ -380,7 +380,7 @@ mod tests {
                 radius: m.radius,
                 material: 0,
             }];
-            crate::simulation::dt_limit(&System::new(vec![m], types, model, &[])).0
+            crate::engine::simulation::dt_limit(&System::new(vec![m], types, model, &[])).0
         };
         let bare = ContactModel::jkr(Detach::Displacement);
         let undamped = limit(bare);

@@ -31,16 +31,16 @@
 
 use crate::aggregate::{self, Geometry, Kind, Packing, SeededRng, Size, Spec};
 use crate::contact::{ContactModel, Damping, Normal, PairParams};
+use crate::engine::observe::least_squares_slope;
+use crate::engine::simulation::{dt_limit, max_break_distance, RunOptions, Simulation};
+use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision};
 use crate::experiment::collide::{self, collide, MonomerCollision};
 use crate::fragments::OutcomeThresholds;
 use crate::material::{Material, PairProperties};
-use crate::observe::least_squares_slope;
 use crate::output::svg::{Plot, Series, Style, COLORS};
 use crate::scene::{join, material_and_model_of, Ctx};
-use crate::simulation::{dt_limit, max_break_distance, RunOptions, Simulation};
-use crate::system::{ParticleSpec, ParticleType, System};
 use crate::theory;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;

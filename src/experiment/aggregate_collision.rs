@@ -2,13 +2,13 @@
 //! until separated or stuck, outcome, restitution with rotation, dissipation per channel.
 
 use crate::contact::ContactModel;
+use crate::engine::observe::Dissipation;
+use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{DriftTracker, EnergyDrift};
 use crate::fragments::{self, Classification, OutcomeThresholds};
 use crate::material::Material;
-use crate::observe::Dissipation;
-use crate::simulation::{RunOptions, Simulation};
-use crate::system::{ParticleSpec, ParticleType, System};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;

@@ -5,7 +5,7 @@
 //! - Bodies: atom type 1 = projectile (body 0), type 2 = target (body 1); no other types.
 //! - Masses and moments of inertia of solid spheres from the radius (the dump's `radius` or
 //!   `diameter` column, else [`AnalyseOptions::radius`]) and the material's density, as the
-//!   engine sets them ([`crate::system::System::new`]).
+//!   engine sets them ([`crate::engine::system::System::new`]).
 //! - Fragments: connected components of the pairs closer than r_i + r_j + the JKR break
 //!   distance of the pair (δ_po for `Detach::Force`, LAMMPS `jkr`; δ_c for displacement) in
 //!   the analysed frame (default: the last). `collide` follows its live contacts instead; the
@@ -22,11 +22,11 @@
 //!   refused (a micrometre dump read as metres).
 
 use crate::contact::{Detach, Jkr};
+use crate::engine::system::Particles;
 use crate::fragments::{self, OutcomeThresholds};
 use crate::material::{Material, PairProperties};
 use crate::output::dump::LengthUnit;
 use crate::output::lammps_dump::{DumpError, DumpFrame, DumpReader};
-use crate::system::Particles;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::path::{Path, PathBuf};

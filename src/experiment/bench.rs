@@ -5,11 +5,11 @@
 //! and the fastest round is kept; only ratios measured in one run are meaningful.
 
 use crate::contact::{ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting};
+use crate::engine::forces::KernelChoice;
+use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::Result;
-use crate::forces::KernelChoice;
 use crate::material::{Material, PairProperties};
-use crate::simulation::{RunOptions, Simulation};
-use crate::system::{ParticleSpec, ParticleType, System};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
@@ -246,7 +246,7 @@ pub struct MemoryReport {
     pub pairs: usize,
     /// Live contacts.
     pub contacts: usize,
-    /// Particle state ([`crate::system::Particles`]).
+    /// Particle state ([`crate::engine::system::Particles`]).
     pub particles: usize,
     /// Contact list per-pair arrays (indices, state, adjacency).
     pub contact_pairs: usize,

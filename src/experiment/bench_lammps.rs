@@ -8,12 +8,12 @@
 //! data file is written once; lmp reads it, and dustmd's scene takes its bodies from it.
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
+use crate::engine::forces::KernelChoice;
+use crate::engine::simulation::{RunOptions, Simulation};
 use crate::error::{Error, Result};
-use crate::forces::KernelChoice;
 use crate::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
 use crate::harness::run::RunOptions as CodeRunOptions;
 use crate::scene::{Body, RunSpec, Scene, Stop, TimeStep};
-use crate::simulation::{RunOptions, Simulation};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::time::Instant;

@@ -1,12 +1,12 @@
 //! Head-on or off-axis collision of two monomers (`dustmd collide`).
 
 use crate::contact::{ContactModel, Normal};
+use crate::engine::observe::{Dissipation, EnergyBudget};
+use crate::engine::simulation::{dt_limit, RunOptions, Simulation};
+use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
 use crate::material::Material;
-use crate::observe::{Dissipation, EnergyBudget};
-use crate::simulation::{dt_limit, RunOptions, Simulation};
-use crate::system::{ParticleSpec, ParticleType, System};
 use crate::theory;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;

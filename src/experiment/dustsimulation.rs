@@ -10,12 +10,12 @@
 //! dissipation channels are taken at t = 2 µs.
 
 use crate::contact::TwistShear;
+use crate::engine::observe::Dissipation;
+use crate::engine::simulation::{RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{labels, Interface};
 use crate::fragments::{self, OutcomeThresholds};
-use crate::observe::Dissipation;
 use crate::scene::Scene;
-use crate::simulation::{RunOptions, Simulation};
 use serde::Serialize;
 use std::path::Path;
 

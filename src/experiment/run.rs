@@ -1,11 +1,11 @@
 //! `dustmd run`: one scene, an energy time series and a summary.
 
-use crate::checkpoint::{self, Checkpoint, RunProgress, SceneIdentity};
 use crate::contact::Normal;
+use crate::engine::checkpoint::{self, Checkpoint, RunProgress, SceneIdentity};
+use crate::engine::observe::{centre_of_mass, least_squares_slope, EnergyBudget};
+use crate::engine::simulation::{RunOptions, Simulation};
 use crate::error::{Error, Result};
-use crate::observe::{centre_of_mass, least_squares_slope, EnergyBudget};
 use crate::scene::{Scene, Stop};
-use crate::simulation::{RunOptions, Simulation};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::borrow::Cow;
@@ -356,7 +356,7 @@ pub fn run_scene_checked(
     )
 }
 
-/// Checkpoints of a run ([`crate::checkpoint`]).
+/// Checkpoints of a run ([`crate::engine::checkpoint`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Checkpoints<'a> {
     /// Write the full state to this file every this many steps (atomically, overwriting it).
@@ -420,7 +420,7 @@ pub fn run_scene_with(
     let book = scene.run.energy;
     if !book {
         // the same trajectory without the per-channel energy booking
-        sim.kernel = crate::forces::KernelChoice::Unbooked;
+        sim.kernel = crate::engine::forces::KernelChoice::Unbooked;
     }
     let scale = energy_scale(&sim);
     let every = scene.run.energy_every.max(1);
@@ -617,7 +617,7 @@ pub fn bodies_apart(sim: &Simulation, a: &[usize], b: &[usize]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::observe::EnergyBudget;
+    use crate::engine::observe::EnergyBudget;
 
     fn rows(totals: &[f64]) -> Vec<EnergyRow> {
         totals

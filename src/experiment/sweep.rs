@@ -12,6 +12,7 @@
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::contact::ContactModel;
+use crate::engine::simulation::{RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision, ChannelSample};
 use crate::experiment::fit::{self, PowerLaw};
@@ -20,7 +21,6 @@ use crate::material::Material;
 use crate::output::svg::{Plot, Series, Style, COLORS};
 use crate::output::{write_atomic, write_csv, write_json};
 use crate::scene::{join, material_and_model_of, Ctx};
-use crate::simulation::{RunOptions, Simulation};
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -592,9 +592,9 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
     )?;
     let sys = aggregate_collision::build(&probe)?;
     let monomers = sys.particles.len();
-    let mut sim = crate::simulation::Simulation::new(
+    let mut sim = crate::engine::simulation::Simulation::new(
         sys,
-        crate::simulation::RunOptions {
+        crate::engine::simulation::RunOptions {
             dt: probe.dt,
             skin: None,
             parallel: false,

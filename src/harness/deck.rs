@@ -14,8 +14,8 @@
 //! tension is −fn1.
 
 use super::error::{HarnessError, Result};
+use crate::engine::simulation::max_break_distance;
 use crate::scene::{Scene, Stop};
-use crate::simulation::max_break_distance;
 
 /// Format tag of the first token after `#` in the output file title.
 pub const OUTPUT_FORMAT: &str = "dustmd v1";
@@ -23,17 +23,7 @@ pub const OUTPUT_FORMAT: &str = "dustmd v1";
 /// Rows printed by default: at most about this many over the run.
 pub const DEFAULT_MAX_ROWS: u64 = 20_000;
 
-/// Shortest round-trip form of an f64, as written in decks and data files: plain decimals for
-/// 1e-4 <= |x| < 1e6 and zero (`0.17`, `2650`, `-0`), exponent form otherwise (`1.2e-6`).
-/// Both are Rust's shortest representations that parse back to the same bits.
-pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || (1e-4..1e6).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub use crate::output::num;
 
 /// Number of steps a deck runs: `steps`, `round(duration/dt)` (at least 1, as the engine),
 /// or `max_steps` for `stop = "separated"` (the codes have no separation test; the rebound

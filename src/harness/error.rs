@@ -18,13 +18,8 @@ pub enum HarnessError {
     },
 
     /// A LAMMPS data file is malformed or outside what the engine can represent.
-    #[error("{path}: line {line}: {message} (valid: {valid})")]
-    DataFile {
-        path: PathBuf,
-        line: usize,
-        message: String,
-        valid: String,
-    },
+    #[error(transparent)]
+    DataFile(#[from] crate::output::data_file::DataFileError),
 
     /// The reference code is not installed (not on PATH).
     #[error("{code}: `{program}` not found on PATH; install it with `apt-get install {package}` (Debian 12: {package} {pinned})")]

@@ -24,12 +24,12 @@
 //!   `neigh_modify delay 0 every 1 check yes`; `newton off`, `comm_modify vel yes` (history);
 //!   `atom_modify map array sort 0 0.0` (atom lookup by id, no reordering).
 
-use super::data_file::{DataFile, DataWriteOptions};
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
 use crate::contact::{Detach, Normal, Rolling, Sliding, Twisting};
 use crate::material::PairProperties;
+use crate::output::data_file::{DataFile, DataWriteOptions};
 use crate::scene::Scene;
 use std::fmt::Write as _;
 
@@ -190,7 +190,7 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     let skin = deck::skin(scene);
     // the largest pull-off distance over body pairs (JKR only)
     let pulloff = match scene.model.normal {
-        Normal::Jkr { .. } => crate::simulation::max_break_distance(&sys),
+        Normal::Jkr { .. } => crate::engine::simulation::max_break_distance(&sys),
         Normal::Hertz | Normal::ThorntonNing { .. } => 0.0,
     };
     if skin < 4.0 * pulloff {

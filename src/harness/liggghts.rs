@@ -17,13 +17,13 @@
 //! pair gets a wrong force); `communicate single vel yes`; the `thornton_ning` yield stress must
 //! be positive (`Invalid yield stress` otherwise).
 
-use super::data_file::{DataFile, DataWriteOptions};
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
 use crate::contact::{Damping, Normal};
+use crate::engine::neighbor::NeighborList;
 use crate::material::PairProperties;
-use crate::neighbor::NeighborList;
+use crate::output::data_file::{DataFile, DataWriteOptions};
 use crate::scene::Scene;
 use std::fmt::Write as _;
 

@@ -2,7 +2,8 @@
 //! reference binaries, parsed back into the observables the engine reports.
 //!
 //! - [`units`]: the one table of unit/parameter conversions (scene ↔ decks);
-//! - [`data_file`]: `atom_style sphere` data files (read into scenes, written for decks);
+//! - `atom_style sphere` data files (read into scenes, written for decks) are in
+//!   [`crate::output::data_file`];
 //! - [`deck`]: what the deck writers share (run length, skin, output contract);
 //! - [`lammps`], [`liggghts`]: deck writers (refuse what the code cannot express, naming the slot);
 //! - [`run`]: run `lmp`/`liggghts` in a temporary directory with a timeout, check the version;
@@ -12,7 +13,6 @@
 
 pub mod cases;
 pub mod compare;
-pub mod data_file;
 pub mod deck;
 pub mod error;
 pub mod lammps;

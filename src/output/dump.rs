@@ -28,8 +28,8 @@
 //! Frames are appended to a temporary file that is renamed into place by [`Dump::finish`], so an
 //! interrupted run leaves no half-written dump under the final name.
 
+use crate::engine::system::Particles;
 use crate::error::{Error, Result};
-use crate::system::Particles;
 use nalgebra::Vector3;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -296,8 +296,8 @@ impl Dump {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::system::{ParticleSpec, ParticleType, System};
     use crate::material::Material;
-    use crate::system::{ParticleSpec, ParticleType, System};
     use nalgebra::{UnitQuaternion, Vector3};
 
     fn two() -> System {

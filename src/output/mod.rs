@@ -2,6 +2,7 @@
 //! renamed, so a failed or interrupted run never leaves a half-written file.
 
 pub mod aggregate_io;
+pub mod data_file;
 pub mod dump;
 pub mod lammps_dump;
 pub mod progress;
@@ -23,6 +24,18 @@ pub(crate) fn temp_file_in(dir: &Path) -> Result<tempfile::NamedTempFile> {
         b.permissions(std::fs::Permissions::from_mode(0o666));
     }
     b.tempfile_in(dir).map_err(|e| Error::io(dir, e))
+}
+
+/// Shortest round-trip form of an f64, as written in decks and data files: plain decimals for
+/// 1e-4 <= |x| < 1e6 and zero (`0.17`, `2650`, `-0`), exponent form otherwise (`1.2e-6`).
+/// Both are Rust's shortest representations that parse back to the same bits.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// Write `bytes` to `path` atomically (temp file in the same directory, then rename).

@@ -43,16 +43,16 @@
 
 use super::{recorded_label, speed_name, version_check, Case, Ctx, RefOutput, Run, Writer};
 use crate::aggregate::{self, Geometry, Kind as GenKind, Packing, Size, Spec as GenSpec};
+use crate::engine::neighbor::NeighborList;
+use crate::engine::system::Particles;
 use crate::fragments::{self, Outcome, OutcomeThresholds};
 use crate::harness::compare::{rel_diff, Check};
-use crate::harness::data_file::{DataAtom, DataFile, DataWriteOptions};
 use crate::harness::deck::{self, num};
 use crate::harness::error::{HarnessError, Result};
 use crate::harness::lammps::FINAL_DUMP_COLUMNS;
 use crate::material::Material;
-use crate::neighbor::NeighborList;
+use crate::output::data_file::{DataAtom, DataFile, DataWriteOptions};
 use crate::scene::Scene;
-use crate::system::Particles;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -321,7 +321,7 @@ pub struct Sample {
 /// velocities, angular velocities).
 pub fn analyse(scene: &Scene, p: &Particles, v: f64) -> Sample {
     let sys = scene.build_system();
-    let brk = crate::simulation::max_break_distance(&sys);
+    let brk = crate::engine::simulation::max_break_distance(&sys);
     let n = p.len();
     let mut nl = NeighborList::new(2.0 * brk.max(1e-3 * sys.min_radius()));
     nl.build(&p.position, &p.radius);

@@ -283,7 +283,7 @@ pub(super) fn runs(case: &Case, with_probes: bool) -> Result<Vec<Run>> {
 /// Outcome of a two-monomer run: "stick" (contact alive at the end), "bounce" (apart and
 /// receding) or "no contact".
 pub fn outcome(out: &DeckOutput, run: &Run) -> Result<&'static str> {
-    let brk = crate::simulation::max_break_distance(&run.scene.build_system());
+    let brk = crate::engine::simulation::max_break_distance(&run.scene.build_system());
     Ok(match pair_state(out, brk)? {
         PairState::NeverTouched => "no contact",
         PairState::InContact => "stick",

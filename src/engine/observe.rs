@@ -1,6 +1,6 @@
 //! Observables: the energy budget (physics.md §8) and body-level kinematics.
 
-use crate::system::Particles;
+use crate::engine::system::Particles;
 use nalgebra::Vector3;
 use serde::Serialize;
 

@@ -3,7 +3,7 @@
 //! `simulation` — contact update and forces at x(t+dt) with the half-step velocities, then the
 //! second half kick. Prescribed particles are moved with their velocity and ω, never kicked.
 
-use crate::system::Particles;
+use crate::engine::system::Particles;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
@@ -290,7 +290,7 @@ pub fn first_half_checked_team(
     p: &mut Particles,
     dt: f64,
     reference: Option<&[Vector3<f64>]>,
-    team: &mut crate::team::Team,
+    team: &mut crate::engine::team::Team,
 ) -> HalfStepCheck {
     let n = p.len();
     let ranges = team.size().min(MAX_RANGES);
@@ -336,7 +336,7 @@ pub fn first_half_checked_team(
 }
 
 /// [`second_half`] on a thread team (one range of particles per thread; the same bits).
-pub fn second_half_team(p: &mut Particles, dt: f64, team: &mut crate::team::Team) -> bool {
+pub fn second_half_team(p: &mut Particles, dt: f64, team: &mut crate::engine::team::Team) -> bool {
     let half = 0.5 * dt;
     let n = p.len();
     let ranges = team.size().min(MAX_RANGES);

@@ -1,13 +1,13 @@
 //! The run driver: particles + neighbour list + contact list + integrator + energy budget.
 
 use crate::contact::{kernel, Normal};
-use crate::contact_list::ContactList;
+use crate::engine::contact_list::ContactList;
+use crate::engine::forces::{self, ForceBuffers, KernelChoice, StepTotals};
+use crate::engine::integrate;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::observe::{kinetic_energy, Dissipation, EnergyBudget};
+use crate::engine::system::System;
 use crate::error::{Error, Result};
-use crate::forces::{self, ForceBuffers, KernelChoice, StepTotals};
-use crate::integrate;
-use crate::neighbor::NeighborList;
-use crate::observe::{kinetic_energy, Dissipation, EnergyBudget};
-use crate::system::System;
 use crate::theory;
 
 /// Options of a simulation that are not part of the physics.

@@ -1,19 +1,19 @@
 //! The command-line interface (clap): argument definitions and dispatch to the library.
 //! Errors reach the user through `anyhow` with their full context.
 
-use crate::aggregate;
-use crate::contact::{ContactModel, Damping, Detach, Normal, TnVariant, YieldLimit};
-use crate::experiment::collide::{self, MonomerCollision};
-use crate::experiment::run;
-use crate::harness;
-use crate::material::{Material, PairProperties};
-use crate::output;
-use crate::output::aggregate_io;
-use crate::preset;
-use crate::scene::Scene;
-use crate::theory;
 use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
+use dustmd::aggregate;
+use dustmd::contact::{ContactModel, Damping, Detach, Normal, TnVariant, YieldLimit};
+use dustmd::experiment::collide::{self, MonomerCollision};
+use dustmd::experiment::run;
+use dustmd::harness;
+use dustmd::material::{Material, PairProperties};
+use dustmd::output;
+use dustmd::output::aggregate_io;
+use dustmd::preset;
+use dustmd::scene::Scene;
+use dustmd::theory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -792,7 +792,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             dump_format,
             length_unit,
         } => {
-            crate::simulation::check_threads("--threads", threads)?;
+            dustmd::engine::simulation::check_threads("--threads", threads)?;
             if checkpoint_every == Some(0) {
                 bail!("--checkpoint-every 0: valid values are integers >= 1 (steps between checkpoints)");
             }
@@ -807,7 +807,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 bail!("--dump-every 0: the steps between frames must be >= 1");
             }
             let sc = Scene::from_file(&scene)?;
-            let checkpoint_path = out.join(crate::checkpoint::FILE_NAME);
+            let checkpoint_path = out.join(dustmd::engine::checkpoint::FILE_NAME);
             let dump_options = dump_options(dump_format, length_unit);
             let dump = dump_every.map(|every| output::dump::DumpTarget {
                 path: out.join(dump_options.format.run_file_name()),
@@ -959,7 +959,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 bail!("--dump-every 0: the steps between frames must be >= 1");
             }
             if let Some(n) = threads {
-                crate::simulation::check_threads("--threads", n)?;
+                dustmd::engine::simulation::check_threads("--threads", n)?;
             }
             if matches!(normal, Some(NormalArg::Hertz)) && detach.is_some() {
                 bail!("--detach applies to the JKR normal slot only (Hertz has no adhesion and no break rule)");
@@ -1017,16 +1017,16 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     None => nalgebra::UnitQuaternion::identity(),
                 };
                 let sys_dt = dt.unwrap_or_else(|| {
-                    crate::experiment::aggregate_collision::default_dt(&material, &model, velocity)
+                    dustmd::experiment::aggregate_collision::default_dt(&material, &model, velocity)
                 });
-                let derived = crate::experiment::aggregate_collision::stop_times(
+                let derived = dustmd::experiment::aggregate_collision::stop_times(
                     &material,
                     &model,
                     &a.positions,
                     &b.positions,
                     velocity,
                 );
-                let c = crate::experiment::aggregate_collision::AggregateCollision {
+                let c = dustmd::experiment::aggregate_collision::AggregateCollision {
                     material,
                     model,
                     projectile: a.positions,
@@ -1053,9 +1053,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     .num_threads(threads.unwrap_or(1))
                     .build()
                     .context("building the thread pool")?;
-                let mut meter = crate::output::progress::Meter::new("collide");
+                let mut meter = dustmd::output::progress::Meter::new("collide");
                 let r = pool.install(|| {
-                    crate::experiment::aggregate_collision::run_observed(
+                    dustmd::experiment::aggregate_collision::run_observed(
                         &c,
                         None,
                         strict,
@@ -1169,7 +1169,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
                 if let Normal::ThorntonNing { variant, .. } = model.normal {
                     let props = PairProperties::same(&material);
-                    let p = crate::contact::PairParams::new(props, material.poisson_ratio, &model);
+                    let p = dustmd::contact::PairParams::new(props, material.poisson_ratio, &model);
                     let tn = p.thornton_ning;
                     println!(
                         "thornton-ning      {}: p_y = {:.4e} Pa, a_y = {:.4e} m, w = {:.3e} J/m^2",
@@ -1221,7 +1221,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             bam2_monomers,
         } => {
             if bam2 {
-                use crate::experiment::bench;
+                use dustmd::experiment::bench;
                 let r = bench::bam2_collision(bam2_monomers, steps, rounds.max(1), &mut |l| {
                     eprintln!("{l}")
                 })?;
@@ -1232,18 +1232,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             if vs_lammps {
-                let r = crate::experiment::bench_lammps::vs_lammps(
+                let r = dustmd::experiment::bench_lammps::vs_lammps(
                     vs_lammps_steps,
                     rounds.clamp(1, 5),
                     &mut |l| eprintln!("{l}"),
                 )?;
-                print!("{}", crate::experiment::bench_lammps::table(&r));
+                print!("{}", dustmd::experiment::bench_lammps::table(&r));
                 if let Some(f) = &json {
                     output::write_json(f, &r)?;
                 }
                 return Ok(ExitCode::SUCCESS);
             }
-            use crate::experiment::bench;
+            use dustmd::experiment::bench;
             let mut report = serde_json::Map::new();
             if effects || !scaling {
                 let rows = bench::effect_costs(ball_radius, steps, rounds.max(1), &mut |l| {
@@ -1271,7 +1271,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Accuracy { scene, json, out } => {
-            use crate::experiment::accuracy;
+            use dustmd::experiment::accuracy;
             let spec = match &scene {
                 Some(p) => accuracy::AccuracySpec::from_file(p)?,
                 None => accuracy::AccuracySpec::builtin()?,
@@ -1318,7 +1318,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             strict,
         } => {
-            use crate::experiment::sweep;
+            use dustmd::experiment::sweep;
             if estimate {
                 if merge.is_some() {
                     bail!("--estimate applies to a spec, not to `sweep merge`");
@@ -1348,7 +1348,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let rows = match merge {
                 Some(SweepCommand::Compare { dirs, out }) => {
-                    use crate::experiment::compare;
+                    use dustmd::experiment::compare;
                     let rows = compare::compare(&dirs)?;
                     let text = compare::table(&rows);
                     output::write_atomic(&out.join("compare.txt"), text.as_bytes())?;
@@ -1422,7 +1422,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             length_unit: unit,
             json,
         } => {
-            use crate::experiment::analyse;
+            use dustmd::experiment::analyse;
             let Some(mut m) = Material::preset(&material) else {
                 bail!(
                     "--material `{material}`: valid presets: {}",
@@ -1515,8 +1515,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Fit { model } => {
-            use crate::experiment::fit;
-            use crate::output::svg::{Plot, Series, Style, COLORS};
+            use dustmd::experiment::fit;
+            use dustmd::output::svg::{Plot, Series, Style, COLORS};
             match model {
                 FitCommand::ThorntonNing { data, out, json } => {
                     let pts = fit::read_points(&data)?;
@@ -1634,7 +1634,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 },
         } => {
             if regression {
-                use crate::experiment::regression;
+                use dustmd::experiment::regression;
                 if copies == 0 {
                     bail!("--copies 0: the spread needs at least 1 perturbed copy");
                 }

@@ -30,14 +30,14 @@
 //! what differs.
 
 use crate::contact::{History, HistoryLayout, TnState};
-use crate::contact_list::ContactList;
+use crate::engine::contact_list::ContactList;
+use crate::engine::forces::StepTotals;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::observe::{Dissipation, EnergyBudget};
+use crate::engine::simulation::Simulation;
+use crate::engine::system::System;
 use crate::experiment::run::EnergyRow;
-use crate::forces::StepTotals;
-use crate::neighbor::NeighborList;
-use crate::observe::{Dissipation, EnergyBudget};
 use crate::scene::Scene;
-use crate::simulation::Simulation;
-use crate::system::System;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};

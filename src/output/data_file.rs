@@ -6,7 +6,7 @@
 //!   (m, kg/m³, m; LAMMPS sets `m = (4π/3) r³ ρ` for diameter > 0);
 //! - `Velocities` (optional): `id vx vy vz wx wy wz` (m/s, rad/s).
 //!
-//! Numbers are written in Rust's shortest round-trip form ([`super::deck::num`]), so writing then reading
+//! Numbers are written in Rust's shortest round-trip form ([`super::num`]), so writing then reading
 //! gives back every f64 bit for bit; the codes read them with `strtod`, which rounds correctly.
 //!
 //! Scenes: `[[bodies]] lammps_data = "file.data"` makes ONE BODY PER ATOM TYPE (ascending
@@ -14,8 +14,30 @@
 //! aggregates as two types; the deck writers write each body as its own type, so the mapping
 //! round-trips.
 
-use super::deck::num;
-use super::error::{HarnessError, Result};
+use super::num;
+use std::path::PathBuf;
+
+/// A LAMMPS data file that cannot be read, or is malformed or outside what the engine can
+/// represent; names the file and the line.
+#[derive(Debug, thiserror::Error)]
+pub enum DataFileError {
+    /// Malformed content.
+    #[error("{path}: line {line}: {message} (valid: {valid})")]
+    Malformed {
+        path: PathBuf,
+        line: usize,
+        message: String,
+        valid: String,
+    },
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+type Result<T> = std::result::Result<T, DataFileError>;
 use crate::scene::Scene;
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
@@ -162,13 +184,16 @@ impl DataFile {
 
     /// Read a data file from disk.
     pub fn read(path: &Path) -> Result<DataFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| DataFileError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
         DataFile::parse(&text, path)
     }
 
     /// Parse data-file text; `path` names it in messages.
     pub fn parse(text: &str, path: &Path) -> Result<DataFile> {
-        let err = |line: usize, message: String, valid: &str| HarnessError::DataFile {
+        let err = |line: usize, message: String, valid: &str| DataFileError::Malformed {
             path: path.to_path_buf(),
             line,
             message,
@@ -378,7 +403,7 @@ impl DataFile {
 fn parse_id(
     line: usize,
     w: &str,
-    err: &impl Fn(usize, String, &str) -> HarnessError,
+    err: &impl Fn(usize, String, &str) -> DataFileError,
 ) -> Result<u64> {
     w.parse::<u64>()
         .ok()
@@ -390,7 +415,7 @@ fn parse_floats(
     line: usize,
     words: &[&str],
     layout: &str,
-    err: &impl Fn(usize, String, &str) -> HarnessError,
+    err: &impl Fn(usize, String, &str) -> DataFileError,
 ) -> Result<Vec<f64>> {
     words
         .iter()
@@ -407,7 +432,7 @@ fn parse_atom(
     line: usize,
     body: &str,
     n_types: u32,
-    err: &impl Fn(usize, String, &str) -> HarnessError,
+    err: &impl Fn(usize, String, &str) -> DataFileError,
 ) -> Result<DataAtom> {
     const LAYOUT: &str = "id type diameter density x y z [ix iy iz] (m, kg/m^3, m)";
     let w: Vec<&str> = body.split_whitespace().collect();

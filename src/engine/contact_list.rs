@@ -3,7 +3,7 @@
 //! rebuilds (entries are carried over by merging the sorted pair lists).
 
 use crate::contact::{History, HistoryLayout};
-use crate::neighbor::NeighborList;
+use crate::engine::neighbor::NeighborList;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Source of [`ContactList::generation`] values (unique over the process).

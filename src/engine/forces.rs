@@ -18,8 +18,8 @@ use crate::contact::{
     lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams,
     Rolling, Sliding, TnState, Twisting,
 };
-use crate::contact_list::ContactList;
-use crate::system::System;
+use crate::engine::contact_list::ContactList;
+use crate::engine::system::System;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -611,7 +611,7 @@ impl OwnerRanges {
     }
 
     fn heap_bytes(&self) -> (usize, usize) {
-        use crate::contact_list::vec_bytes;
+        use crate::engine::contact_list::vec_bytes;
         (
             vec_bytes(&self.ranges) + vec_bytes(&self.mode),
             vec_bytes(&self.home) + vec_bytes(&self.split_list),
@@ -632,19 +632,19 @@ pub struct ForceBuffers {
     owners: OwnerRanges,
     /// The spinning thread team that runs the ranges of the parallel path (made on first use;
     /// rayon is the fallback when its threads cannot be spawned).
-    team: crate::team::TeamSlot,
+    team: crate::engine::team::TeamSlot,
 }
 
 impl ForceBuffers {
     /// The thread team of the parallel force pass when one runs (made by an earlier parallel
     /// pass, the size of the current rayon pool, not switched off by `DUSTMD_TEAM=0`): the
     /// integrator runs its halves on it too, so its workers stay awake between force passes.
-    pub(crate) fn team(&mut self) -> Option<&mut crate::team::Team> {
+    pub(crate) fn team(&mut self) -> Option<&mut crate::engine::team::Team> {
         let size = rayon::current_num_threads();
         self.team
             .0
             .as_mut()
-            .filter(|t| t.size() == size && size > 1 && crate::team::enabled())
+            .filter(|t| t.size() == size && size > 1 && crate::engine::team::enabled())
     }
 
     /// Heap bytes held (capacities).
@@ -656,7 +656,7 @@ impl ForceBuffers {
     /// Heap bytes held, split into per-pair (outputs, chunk totals, pair modes) and
     /// per-particle (rotation matrices, home ranges, split list) buffers.
     pub fn heap_bytes_split(&self) -> (usize, usize) {
-        use crate::contact_list::vec_bytes;
+        use crate::engine::contact_list::vec_bytes;
         let (op, on) = self.owners.heap_bytes();
         (
             vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs) + op,
@@ -761,7 +761,7 @@ pub fn evaluate(
         let convert = |(m, q): (&mut Matrix3<f64>, &nalgebra::UnitQuaternion<f64>)| {
             *m = q.to_rotation_matrix().into_inner();
         };
-        let team = if parallel && crate::team::enabled() {
+        let team = if parallel && crate::engine::team::enabled() {
             buffers.team.get(threads)
         } else {
             None
@@ -790,7 +790,7 @@ pub fn evaluate(
         types,
         ..
     } = sys;
-    let crate::system::Particles {
+    let crate::engine::system::Particles {
         position,
         velocity,
         omega,
@@ -866,7 +866,11 @@ pub fn evaluate(
             select!(run_owned, damp, tang, book);
         // SAFETY: each range runs once, on one thread
         let job = |r: usize| unsafe { run(&views, o, r) };
-        match buffers.team.get(threads).filter(|_| crate::team::enabled()) {
+        match buffers
+            .team
+            .get(threads)
+            .filter(|_| crate::engine::team::enabled())
+        {
             Some(team) => team.run(&job),
             None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
         }
@@ -1359,7 +1363,7 @@ fn init_history(v: &Views<'_>, i: usize, j: usize, n: Vector3<f64>, hist: &mut H
 mod tests {
     use super::*;
     use crate::contact::HistoryLayout;
-    use crate::neighbor::NeighborList;
+    use crate::engine::neighbor::NeighborList;
 
     /// A contact list of the given pairs over `n` particles.
     fn list(n: usize, pairs: &[(u32, u32)]) -> ContactList {
