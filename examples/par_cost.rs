@@ -9,8 +9,8 @@
 //! rounds over the serial ones (the parallel path's extra work), and 2 threads / ceiling.
 //! With `only2`, only ROUNDS × STEPS parallel steps (for `perf record`).
 
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench_lammps::scene;
-use dustmd::simulation::{RunOptions, Simulation};
 use std::time::Instant;
 
 /// CPU time of this process, all threads (s).

@@ -16,8 +16,8 @@
 //! (`KernelChoice::Unbooked`). With `DUSTMD_PERTURB` set, one coordinate of the initial state is moved by one ulp: the spread
 //! of such a run is what round-off alone does to this (chaotic) many-body system.
 
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
-use dustmd::simulation::{RunOptions, Simulation};
 
 /// CPU time of this thread (s): less disturbed than wall-clock time by other processes on a
 /// busy machine (time spent descheduled is not counted; cache and memory contention still is).
@@ -81,7 +81,7 @@ fn main() {
     )
     .expect("scene");
     if std::env::var_os("DUSTMD_UNBOOKED").is_some() {
-        sim.kernel = dustmd::forces::KernelChoice::Unbooked;
+        sim.kernel = dustmd::engine::forces::KernelChoice::Unbooked;
     }
     for _ in 0..20 {
         sim.step().expect("warm-up step");

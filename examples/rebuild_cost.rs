@@ -3,8 +3,8 @@
 //! `target/release/examples/rebuild_cost N`. The rebuild here finds the same pairs as before
 //! (positions barely moved), the common case of a displacement-triggered rebuild.
 
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench::{ball_radius_for, effect_configs, elastic_ball};
-use dustmd::simulation::{RunOptions, Simulation};
 fn main() {
     let n: usize = std::env::args()
         .nth(1)

@@ -2,8 +2,8 @@
 //! neighbour rebuild): a counting global allocator over 1e4 steps of an aggregate, for every
 //! model row of `dustmd bench` (Wada and LAMMPS families), serial and in a 2-thread pool.
 
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
-use dustmd::simulation::{RunOptions, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -87,7 +87,7 @@ fn allocations_in_steps(sim: &mut Simulation, all_threads: bool) -> usize {
 
 fn sim(row: usize, parallel: bool) -> Simulation {
     let model = effect_configs()[row].1;
-    // the parallel path needs dustmd::forces::PARALLEL_MIN_CHUNKS chunks of pairs
+    // the parallel path needs dustmd::engine::forces::PARALLEL_MIN_CHUNKS chunks of pairs
     let radius = if parallel { 8e-6 } else { 3.5e-6 };
     Simulation::new(
         elastic_ball(&model, radius),
@@ -131,8 +131,13 @@ fn steps_allocate_nothing() {
         let n = pool.install(|| allocations_in_steps(&mut s, true));
         // the parallel path ran: its per-pair outputs exist
         let pairs = s.contacts.len();
-        assert!(pairs >= dustmd::forces::CHUNK * dustmd::forces::PARALLEL_MIN_CHUNKS);
-        assert!(s.force_buffer_bytes() >= pairs * std::mem::size_of::<dustmd::forces::PairForce>());
+        assert!(
+            pairs >= dustmd::engine::forces::CHUNK * dustmd::engine::forces::PARALLEL_MIN_CHUNKS
+        );
+        assert!(
+            s.force_buffer_bytes()
+                >= pairs * std::mem::size_of::<dustmd::engine::forces::PairForce>()
+        );
         // The engine's own parallel path allocates nothing (the serial rows above prove the
         // per-step code allocation-free, and the pair outputs exist before the steps start);
         // what this counter can still see on the pool's threads is rayon's work-stealing

@@ -83,7 +83,7 @@ fn vec3(v: &serde_json::Value) -> [f64; 3] {
     [f(&a[0]), f(&a[1]), f(&a[2])]
 }
 
-fn run_with(sc: &Scene, target: &DumpTarget) -> dustmd::simulation::Simulation {
+fn run_with(sc: &Scene, target: &DumpTarget) -> dustmd::engine::simulation::Simulation {
     run::run_scene_with_dump(sc, false, false, Some(target))
         .unwrap()
         .simulation

@@ -2,10 +2,10 @@
 
 mod common;
 use dustmd::contact::{ContactModel, Damping, Detach};
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::error::Error;
 use dustmd::experiment::collide::{collide, MonomerCollision};
 use dustmd::experiment::run::run_scene;
-use dustmd::simulation::{RunOptions, Simulation};
 
 fn scene_at(x2: f64, dt: &str) -> dustmd::scene::Scene {
     let text = format!(

@@ -4,7 +4,7 @@
 
 mod common;
 
-use dustmd::harness::data_file::{DataFile, DataWriteOptions};
+use dustmd::output::data_file::{DataFile, DataWriteOptions};
 use dustmd::scene::Scene;
 use std::path::Path;
 

@@ -15,6 +15,8 @@
 mod common;
 
 use common::have;
+use dustmd::engine::observe::centre_of_mass;
+use dustmd::engine::simulation::{RunOptions as SimOptions, Simulation};
 use dustmd::experiment::collide::{collide, MonomerCollision};
 use dustmd::experiment::run::run_scene;
 use dustmd::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
@@ -22,9 +24,7 @@ use dustmd::harness::liggghts::{write_liggghts_deck, LiggghtsDeckOptions, Thornt
 use dustmd::harness::parse::Observables;
 use dustmd::harness::run::{Code, CodeRun, RunOptions};
 use dustmd::harness::units;
-use dustmd::observe::centre_of_mass;
 use dustmd::scene::Scene;
-use dustmd::simulation::{RunOptions as SimOptions, Simulation};
 use std::path::PathBuf;
 
 /// Design tolerance of two-body cases at equal dt.

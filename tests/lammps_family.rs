@@ -2,7 +2,7 @@
 //! in.jkr_springs drives `lmp`), against the closed forms of physics.md §5.
 
 mod common;
-use dustmd::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{RunOptions, Simulation};
 
 const D0: f64 = 1.6626501481152636e-10;
 const R: f64 = 0.3e-6;

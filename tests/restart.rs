@@ -5,7 +5,7 @@
 
 mod common;
 
-use dustmd::checkpoint::Checkpoint;
+use dustmd::engine::checkpoint::Checkpoint;
 use dustmd::experiment::run::{run_scene, run_scene_checkpointed, Checkpoints, RunResult};
 use dustmd::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -240,7 +240,7 @@ fn two_threads_continue_bit_for_bit_and_across_thread_counts() {
     let rc = 8.5e-6;
     let (ck, r) = check_restart(SEIZINGER, rc, 1.5, (80, 140), 2, 2);
     assert_events_after(&ck, &r);
-    let need = dustmd::forces::CHUNK * dustmd::forces::PARALLEL_MIN_CHUNKS;
+    let need = dustmd::engine::forces::CHUNK * dustmd::engine::forces::PARALLEL_MIN_CHUNKS;
     assert!(
         r.simulation.contacts.len() >= need,
         "{} pairs: the parallel path must run",
@@ -293,8 +293,8 @@ fn the_separated_stop_rule_continues_inside_its_hold_window() {
 
 #[test]
 fn a_checkpoint_restores_every_state_array_to_the_bit() {
-    use dustmd::checkpoint::{self, RunProgress, SceneIdentity};
-    use dustmd::simulation::{RunOptions, Simulation};
+    use dustmd::engine::checkpoint::{self, RunProgress, SceneIdentity};
+    use dustmd::engine::simulation::{RunOptions, Simulation};
     for model in [SEIZINGER, LAMMPS, THORNTON_NING] {
         let scene = common::scene(
             &stirred_ball_scene(model, 3.0e-6, 0.8, &run_settings(100)),

@@ -6,10 +6,10 @@
 mod common;
 
 use dustmd::contact::{ContactModel, Detach, Normal, TnVariant, YieldLimit};
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::collide::{collide, CollisionResult, MonomerCollision};
 use dustmd::material::{Material, PairProperties};
 use dustmd::scene::Scene;
-use dustmd::simulation::{RunOptions, Simulation};
 use dustmd::theory;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -5,8 +5,8 @@
 
 mod common;
 
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
-use dustmd::simulation::{RunOptions, Simulation};
 
 fn setup(parallel: bool) -> Simulation {
     let (name, model) = effect_configs()[4];
@@ -67,7 +67,8 @@ fn one_and_two_threads_give_the_same_bits() {
     // the run exercised what it should: the parallel force path (its per-pair outputs exist),
     // rebuilds, breaks, new contacts and every dissipation channel
     assert!(
-        b.force_buffer_bytes() >= dustmd::forces::CHUNK * dustmd::forces::PARALLEL_MIN_CHUNKS * 72
+        b.force_buffer_bytes()
+            >= dustmd::engine::forces::CHUNK * dustmd::engine::forces::PARALLEL_MIN_CHUNKS * 72
     );
     assert!(a.neighbors.builds > 2);
     assert!(a.contacts_made > 0 && a.contacts_broken > 0);

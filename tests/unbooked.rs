@@ -5,9 +5,9 @@
 
 mod common;
 
+use dustmd::engine::forces::KernelChoice;
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
-use dustmd::forces::KernelChoice;
-use dustmd::simulation::{RunOptions, Simulation};
 
 fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
     let (_, model) = effect_configs()[config];

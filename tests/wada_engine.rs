@@ -1,8 +1,8 @@
 //! The Wada family end to end in the engine (physics.md §4, §8).
 
 mod common;
+use dustmd::engine::simulation::{RunOptions, Simulation};
 use dustmd::experiment::run::{drift, run_scene};
-use dustmd::simulation::{RunOptions, Simulation};
 use std::f64::consts::PI;
 
 const D0: f64 = 1.6626501481152636e-10; // JKR equilibrium overlap of silica (dustmd theory)

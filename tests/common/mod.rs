@@ -94,8 +94,8 @@ pub fn bits(v: &[nalgebra::Vector3<f64>]) -> Vec<[u64; 3]> {
 /// Positions, velocities, angular velocities and orientations of two simulations are the same
 /// bits (`what` names the comparison in the message).
 pub fn assert_same_particles(
-    a: &dustmd::simulation::Simulation,
-    b: &dustmd::simulation::Simulation,
+    a: &dustmd::engine::simulation::Simulation,
+    b: &dustmd::engine::simulation::Simulation,
     what: &str,
 ) {
     let (pa, pb) = (&a.system.particles, &b.system.particles);
@@ -111,7 +111,7 @@ pub fn assert_same_particles(
         bits(&pa.omega) == bits(&pb.omega),
         "{what}: angular velocities differ"
     );
-    let q = |p: &dustmd::system::Particles| -> Vec<[u64; 4]> {
+    let q = |p: &dustmd::engine::system::Particles| -> Vec<[u64; 4]> {
         p.orientation
             .iter()
             .map(|q| {
