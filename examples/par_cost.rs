@@ -10,7 +10,7 @@
 //! With `only2`, only ROUNDS × STEPS parallel steps (for `perf record`).
 
 use dustmd::engine::simulation::{RunOptions, Simulation};
-use dustmd::experiment::bench_lammps::scene;
+use dustmd::harness::bench::scene;
 use std::time::Instant;
 
 /// CPU time of this process, all threads (s).

@@ -25,7 +25,6 @@ pub mod ballistic;
 pub mod grid;
 pub mod lattice;
 pub mod measure;
-pub mod report;
 pub mod rigid;
 pub mod rng;
 

@@ -458,6 +458,23 @@ impl Scene {
         ids
     }
 
+    /// The LAMMPS data file of the initial state (one atom type per body; see
+    /// [`crate::output::data_file::DataFile::from_system`]); the box is the centres' bounding box
+    /// grown by `margin` (m).
+    pub fn data_file(&self, margin: f64) -> crate::output::data_file::DataFile {
+        let source = self
+            .source
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        crate::output::data_file::DataFile::from_system(
+            &self.build_system(),
+            self.bodies.len(),
+            &source,
+            margin,
+        )
+    }
+
     /// Build the particle system (types: one per distinct radius).
     pub fn build_system(&self) -> crate::engine::system::System {
         use crate::engine::system::{ParticleSpec, ParticleType, System};

@@ -57,7 +57,7 @@ fn awkward_scene() -> String {
 fn write_read_round_trip_is_bit_exact() {
     let scene = common::scene(&awkward_scene(), "awkward.toml");
     let sys = scene.build_system();
-    let data = DataFile::from_scene(&scene, 1e-6);
+    let data = scene.data_file(1e-6);
     for hint in [true, false] {
         let text = data.to_text(DataWriteOptions { style_hint: hint });
         let back = DataFile::parse(&text, Path::new("awkward.data")).unwrap();
@@ -102,7 +102,9 @@ fn scene_with_lammps_data_rebuilds_the_same_system() {
     std::fs::create_dir(dir.path().join("sub")).unwrap();
     std::fs::write(
         dir.path().join("sub/pair.data"),
-        DataFile::from_scene(&scene, 1e-6).to_text(DataWriteOptions { style_hint: true }),
+        scene
+            .data_file(1e-6)
+            .to_text(DataWriteOptions { style_hint: true }),
     )
     .unwrap();
     let scene_path = dir.path().join("from_data.toml");

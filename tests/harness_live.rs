@@ -299,7 +299,7 @@ fn bench_vs_lammps_runs_both_codes_from_one_data_file() {
     if !have(Code::Lammps) {
         return;
     }
-    let r = dustmd::experiment::bench_lammps::vs_lammps(20, 1, &mut |_| {}).unwrap();
+    let r = dustmd::harness::bench::vs_lammps(20, 1, &mut |_| {}).unwrap();
     assert!(r.monomers > 2000 && r.contacts > 8000, "{r:?}");
     for x in [
         r.dustmd_1_thread,

@@ -659,7 +659,7 @@ pub enum FormatArg {
     Extxyz,
 }
 
-fn generate_command(a: &GenerateArgs) -> anyhow::Result<aggregate::report::Report> {
+fn generate_command(a: &GenerateArgs) -> anyhow::Result<dustmd::experiment::generate::Report> {
     use aggregate::{Geometry, Kind, Packing, Size, Spec};
     let GenerateArgs {
         kind,
@@ -707,7 +707,7 @@ fn generate_command(a: &GenerateArgs) -> anyhow::Result<aggregate::report::Repor
         FormatArg::Dustmd => aggregate_io::Format::Native,
         FormatArg::Extxyz => aggregate_io::Format::ExtendedXyz,
     });
-    let (_, report) = aggregate::report::generate_to_file(&spec, out, format)?;
+    let (_, report) = dustmd::experiment::generate::generate_to_file(&spec, out, format)?;
     Ok(report)
 }
 
@@ -1232,12 +1232,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             if vs_lammps {
-                let r = dustmd::experiment::bench_lammps::vs_lammps(
+                let r = dustmd::harness::bench::vs_lammps(
                     vs_lammps_steps,
                     rounds.clamp(1, 5),
                     &mut |l| eprintln!("{l}"),
                 )?;
-                print!("{}", dustmd::experiment::bench_lammps::table(&r));
+                print!("{}", dustmd::harness::bench::table(&r));
                 if let Some(f) = &json {
                     output::write_json(f, &r)?;
                 }

@@ -29,7 +29,7 @@ use super::error::{HarnessError, Result};
 use super::units;
 use crate::contact::{Detach, Normal, Rolling, Sliding, Twisting};
 use crate::material::PairProperties;
-use crate::output::data_file::{DataFile, DataWriteOptions};
+use crate::output::data_file::DataWriteOptions;
 use crate::scene::Scene;
 use std::fmt::Write as _;
 
@@ -206,7 +206,7 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         ));
     }
     let duration = steps as f64 * dt;
-    let data = DataFile::from_scene(scene, deck::box_margin(scene, duration));
+    let data = scene.data_file(deck::box_margin(scene, duration));
     let name = &opts.name;
     let data_file = format!("{name}.data");
     let output_file = format!("{name}.out");

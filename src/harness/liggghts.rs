@@ -23,7 +23,7 @@ use super::units;
 use crate::contact::{Damping, Normal};
 use crate::engine::neighbor::NeighborList;
 use crate::material::PairProperties;
-use crate::output::data_file::{DataFile, DataWriteOptions};
+use crate::output::data_file::DataWriteOptions;
 use crate::scene::Scene;
 use std::fmt::Write as _;
 
@@ -267,7 +267,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let nt = scene.bodies.len();
     let skin = deck::skin(scene);
     let duration = steps as f64 * dt;
-    let data = DataFile::from_scene(scene, deck::box_margin(scene, duration));
+    let data = scene.data_file(deck::box_margin(scene, duration));
     let name = &opts.name;
     let data_file = format!("{name}.data");
     let output_file = format!("{name}.out");

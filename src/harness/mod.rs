@@ -8,9 +8,11 @@
 //! - [`lammps`], [`liggghts`]: deck writers (refuse what the code cannot express, naming the slot);
 //! - [`run`]: run `lmp`/`liggghts` in a temporary directory with a timeout, check the version;
 //! - [`parse`]: read the decks' output back into v_out, maximum tension, COM velocities;
+//! - [`bench`]: `dustmd bench --vs-lammps` (dustmd and serial `lmp` on one scene);
 //! - [`cases`], [`compare`]: the reference cases of `reference_inputs/cases/` and their checks
 //!   (`dustmd crosscheck`, `dustmd refs update`).
 
+pub mod bench;
 pub mod cases;
 pub mod compare;
 pub mod deck;

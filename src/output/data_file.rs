@@ -38,7 +38,7 @@ pub enum DataFileError {
 }
 
 type Result<T> = std::result::Result<T, DataFileError>;
-use crate::scene::Scene;
+use crate::engine::system::System;
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -86,12 +86,12 @@ pub struct DataWriteOptions {
 }
 
 impl DataFile {
-    /// Data file of a scene's initial state: atom ids 1..N in engine particle order, one atom
-    /// type per body (type = body index + 1), density of the scene material, per-monomer
-    /// velocities and angular velocities as the engine builds them. The box is the bounding box
-    /// of the centres grown by `margin` (m) on every side.
-    pub fn from_scene(scene: &Scene, margin: f64) -> DataFile {
-        let sys = scene.build_system();
+    /// Data file of a system's state: atom ids 1..N in engine particle order, one atom type per
+    /// body (type = body index + 1, `bodies` types in all), density of the particle's material,
+    /// velocities and angular velocities. The box is the bounding box of the centres grown by
+    /// `margin` (m) on every side; `source` (a scene file name) goes into the title line.
+    /// Scenes call this through `Scene::data_file`.
+    pub fn from_system(sys: &System, bodies: usize, source: &str, margin: f64) -> DataFile {
         let p = &sys.particles;
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -113,13 +113,9 @@ impl DataFile {
         DataFile {
             title: format!(
                 "LAMMPS data file (atom_style sphere, SI units: m, kg/m^3, m/s, rad/s) written by dustmd from {}",
-                scene
-                    .source
-                    .file_name()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
+                source
             ),
-            atom_types: scene.bodies.len() as u32,
+            atom_types: bodies as u32,
             bounds: [
                 [lo.x - margin, hi.x + margin],
                 [lo.y - margin, hi.y + margin],

@@ -7,12 +7,12 @@
 //! marshall (preset `lammps_silica`), dt = 5e-11 s, skin 1e-7 m (the reference decks'). The deck's
 //! data file is written once; lmp reads it, and dustmd's scene takes its bodies from it.
 
+use super::lammps::{write_lammps_deck, LammpsDeckOptions};
+use super::run::RunOptions as CodeRunOptions;
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::engine::forces::KernelChoice;
 use crate::engine::simulation::{RunOptions, Simulation};
 use crate::error::{Error, Result};
-use crate::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
-use crate::harness::run::RunOptions as CodeRunOptions;
 use crate::scene::{Body, RunSpec, Scene, Stop, TimeStep};
 use nalgebra::Vector3;
 use serde::Serialize;

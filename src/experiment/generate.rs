@@ -1,7 +1,7 @@
 //! `dustmd generate`: run a generator, write the file, report the measures (the `--json`
 //! output is stable; the README lists its keys).
 
-use super::{
+use crate::aggregate::{
     generate, keep_probability, measure::INNER_FRACTION, Aggregate, AggregateError, Kind, Spec,
 };
 use crate::output::aggregate_io::{self, Format};
