@@ -146,3 +146,155 @@ pub fn column_variables(
     }
     (defs, names)
 }
+
+/// What both deck writers derive from a scene before writing a line: the run length and
+/// output cadence, the data file and the names of the files a deck reads and writes.
+pub struct DeckPlan {
+    /// Time step (s), the scene's.
+    pub dt: f64,
+    /// Steps the deck runs ([`run_steps`]).
+    pub steps: u64,
+    /// Output cadence (steps).
+    pub print_every: u64,
+    /// Number of atoms.
+    pub n_atoms: usize,
+    /// Number of bodies (= atom types).
+    pub n_bodies: usize,
+    /// Neighbour skin (m), [`skin`].
+    pub skin: f64,
+    /// r1 + r2 (m) for a two-atom scene (the overlap and tension columns), else `None`.
+    pub two_atom_radius_sum: Option<f64>,
+    /// The data file of the initial state.
+    pub data: crate::output::data_file::DataFile,
+    /// `<name>.data`.
+    pub data_file: String,
+    /// `<name>.out`.
+    pub output_file: String,
+    /// Columns of the output file ([`columns`]).
+    pub columns: Vec<String>,
+    /// The scene's file name, for the header comment.
+    pub scene_name: String,
+}
+
+impl DeckPlan {
+    /// The plan of a deck named `name` (checked by the caller), with an explicit output cadence
+    /// or the default one.
+    pub fn new(scene: &Scene, name: &str, print_every: Option<u64>) -> Result<DeckPlan> {
+        let dt = scene.time_step();
+        let steps = run_steps(scene, dt);
+        let print_every = match print_every {
+            Some(n) => check_print_every(n)?,
+            None => default_print_every(steps),
+        };
+        let data = scene.data_file(box_margin(scene, steps as f64 * dt));
+        let n_atoms = data.atoms.len();
+        let n_bodies = scene.bodies.len();
+        let two_atom_radius_sum =
+            (n_atoms == 2).then(|| 0.5 * (data.atoms[0].diameter + data.atoms[1].diameter));
+        Ok(DeckPlan {
+            dt,
+            steps,
+            print_every,
+            n_atoms,
+            n_bodies,
+            skin: skin(scene),
+            two_atom_radius_sum,
+            data,
+            data_file: format!("{name}.data"),
+            output_file: format!("{name}.out"),
+            columns: columns(n_bodies, n_atoms),
+            scene_name: scene
+                .source
+                .file_name()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        })
+    }
+}
+
+/// One group per body (`b<K>`, atom type K), velocity-Verlet integration of the free bodies
+/// (`integrate_comment` follows the `nve/sphere` fix) and `fix move linear` for the prescribed
+/// ones (`move_comment` follows it). The same in both codes.
+pub fn write_body_groups(
+    w: &mut String,
+    scene: &Scene,
+    integrate_comment: &str,
+    move_comment: &str,
+) {
+    use std::fmt::Write;
+    let mut integrated = vec![];
+    for (b, body) in scene.bodies.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            "group           b{} type {}   # body {b}: {} monomer(s)",
+            b + 1,
+            b + 1,
+            body.monomers.len()
+        );
+        if !body.prescribed {
+            integrated.push((b + 1).to_string());
+        }
+    }
+    if !integrated.is_empty() {
+        let _ = writeln!(
+            w,
+            "group           integrated type {}",
+            integrated.join(" ")
+        );
+        let _ = writeln!(
+            w,
+            "fix             integrate integrated nve/sphere{integrate_comment}"
+        );
+    }
+    for (b, body) in scene.bodies.iter().enumerate() {
+        if body.prescribed {
+            let v = body.velocity;
+            let _ = writeln!(
+                w,
+                "fix             move_b{} b{} move linear {} {} {} units box   # prescribed motion, m/s{move_comment}",
+                b + 1,
+                b + 1,
+                num(v.x),
+                num(v.y),
+                num(v.z)
+            );
+        }
+    }
+}
+
+/// The run and its trailer: thermo output, `run`, then the final row and the `# end` line
+/// appended to the output file (the contract above).
+pub fn write_run(w: &mut String, plan: &DeckPlan, thermo_style: &str, row: &str, end_line: &str) {
+    use std::fmt::Write;
+    let output_file = &plan.output_file;
+    let _ = writeln!(w, "thermo          {}", (plan.steps / 10).max(1));
+    let _ = writeln!(w, "thermo_style    {thermo_style}");
+    let _ = writeln!(w, "run             {}", plan.steps);
+    let _ = writeln!(w, "unfix           out");
+    let _ = writeln!(
+        w,
+        "print           \"{row}\" append {output_file} screen no"
+    );
+    let _ = writeln!(
+        w,
+        "print           \"{end_line}\" append {output_file} screen no"
+    );
+}
+
+/// A deck name becomes file names: letters, digits, `_`, `-`, `.` only.
+pub fn check_name(name: &str) -> Result<()> {
+    let ok = !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    if ok {
+        Ok(())
+    } else {
+        Err(HarnessError::option(
+            "name",
+            format!("`{name}`"),
+            "letters, digits, '_', '-', '.' (not leading), used in in.<name> and <name>.data",
+        ))
+    }
+}

@@ -176,18 +176,12 @@ pub fn check_model(scene: &Scene) -> Result<()> {
 /// Write the LAMMPS deck of a scene.
 pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<LammpsDeck> {
     check_model(scene)?;
-    check_name(&opts.name)?;
-    let dt = scene.time_step();
-    let steps = deck::run_steps(scene, dt);
-    let print_every = match opts.print_every {
-        Some(n) => deck::check_print_every(n)?,
-        None => deck::default_print_every(steps),
-    };
+    deck::check_name(&opts.name)?;
+    let plan = deck::DeckPlan::new(scene, &opts.name, opts.print_every)?;
+    let (dt, steps, print_every) = (plan.dt, plan.steps, plan.print_every);
     let sys = scene.build_system();
     let mat = scene.material;
-    let n_atoms = sys.particles.len();
-    let n_bodies = scene.bodies.len();
-    let skin = deck::skin(scene);
+    let (n_atoms, n_bodies, skin) = (plan.n_atoms, plan.n_bodies, plan.skin);
     // the largest pull-off distance over body pairs (JKR only)
     let pulloff = match scene.model.normal {
         Normal::Jkr { .. } => crate::engine::simulation::max_break_distance(&sys),
@@ -205,22 +199,15 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
             "skin >= 4 delta_po (default 0.1 r)",
         ));
     }
-    let duration = steps as f64 * dt;
-    let data = scene.data_file(deck::box_margin(scene, duration));
     let name = &opts.name;
-    let data_file = format!("{name}.data");
-    let output_file = format!("{name}.out");
-    let mut columns = deck::columns(n_bodies, n_atoms);
+    let (data_file, output_file, scene_name) =
+        (&plan.data_file, &plan.output_file, &plan.scene_name);
+    let mut columns = plan.columns.clone();
     let torques = opts.torques && n_atoms >= 2;
     if torques {
         columns.extend(["tx1", "ty1", "tz1"].map(String::from));
     }
     let dump_file = opts.final_dump.then(|| format!("{name}.dump"));
-    let scene_name = scene
-        .source
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
 
     let mut s = String::new();
     let w = &mut s;
@@ -378,46 +365,14 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     let _ = writeln!(w, "neigh_modify    delay 0 every 1 check yes");
     let _ = writeln!(w, "timestep        {}   # s, the scene's dt", num(dt));
     let _ = writeln!(w);
-    let mut integrated = vec![];
-    for (b, body) in scene.bodies.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            "group           b{} type {}   # body {b}: {} monomer(s)",
-            b + 1,
-            b + 1,
-            body.monomers.len()
-        );
-        if !body.prescribed {
-            integrated.push((b + 1).to_string());
-        }
-    }
-    if !integrated.is_empty() {
-        let _ = writeln!(
-            w,
-            "group           integrated type {}",
-            integrated.join(" ")
-        );
-        let _ = writeln!(
-            w,
-            "fix             integrate integrated nve/sphere   # velocity Verlet, I = 0.4 m r^2"
-        );
-    }
-    for (b, body) in scene.bodies.iter().enumerate() {
-        if body.prescribed {
-            let v = body.velocity;
-            let _ = writeln!(
-                w,
-                "fix             move_b{} b{} move linear {} {} {} units box   # prescribed motion, m/s (omega kept from the data file)",
-                b + 1,
-                b + 1,
-                num(v.x),
-                num(v.y),
-                num(v.z)
-            );
-        }
-    }
+    deck::write_body_groups(
+        w,
+        scene,
+        "   # velocity Verlet, I = 0.4 m r^2",
+        " (omega kept from the data file)",
+    );
     let _ = writeln!(w);
-    let rsum = (n_atoms == 2).then(|| sys.particles.radius[0] + sys.particles.radius[1]);
+    let rsum = plan.two_atom_radius_sum;
     let (defs, mut names) = deck::column_variables(n_bodies, n_atoms, rsum);
     let _ = writeln!(
         w,
@@ -457,23 +412,12 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
             "dump_modify     traj sort id format float %.17g units yes time yes"
         );
     }
-    let _ = writeln!(w, "thermo          {}", (steps / 10).max(1));
-    let _ = writeln!(w, "thermo_style    custom step time ke");
-    let _ = writeln!(w, "run             {steps}");
-    let _ = writeln!(w, "unfix           out");
-    let _ = writeln!(
-        w,
-        "print           \"{row}\" append {output_file} screen no"
-    );
     let end = if rsum.is_some() {
         "# end steps=$(step) max_tension=$(max(f_tmax):%.17g) max_overlap=$(max(f_omax):%.17g)"
     } else {
         "# end steps=$(step)"
     };
-    let _ = writeln!(
-        w,
-        "print           \"{end}\" append {output_file} screen no"
-    );
+    deck::write_run(w, &plan, "custom step time ke", &row, end);
     if let Some(dump) = &dump_file {
         let _ = writeln!(
             w,
@@ -485,9 +429,9 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         name: name.clone(),
         input_file: format!("in.{name}"),
         input: s,
-        data_file,
-        data: data.to_text(DataWriteOptions { style_hint: true }),
-        output_file,
+        data_file: plan.data_file.clone(),
+        data: plan.data.to_text(DataWriteOptions { style_hint: true }),
+        output_file: plan.output_file.clone(),
         steps,
         print_every,
         dt,
@@ -517,24 +461,6 @@ fn damping_comment(scene: &Scene) -> String {
             "# damping: viscoelastic eta = {} kg/(m s) -> damping viscoelastic, eta_n0 = eta/m* of each type pair, 1/(m s) (F = -eta_n0 a m* v_n)",
             num(eta),
         ),
-    }
-}
-
-/// A deck name becomes file names: letters, digits, `_`, `-`, `.` only.
-pub fn check_name(name: &str) -> Result<()> {
-    let ok = !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
-    if ok {
-        Ok(())
-    } else {
-        Err(HarnessError::option(
-            "name",
-            format!("`{name}`"),
-            "letters, digits, '_', '-', '.' (not leading), used in in.<name> and <name>.data",
-        ))
     }
 }
 

@@ -254,29 +254,15 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let from_scene = thornton_ning_of_scene(scene)?;
     let tn = opts.thornton_ning.as_ref().or(from_scene.as_ref());
     check_scene(scene, tn)?;
-    super::lammps::check_name(&opts.name)?;
-    let dt = scene.time_step();
-    let steps = deck::run_steps(scene, dt);
-    let print_every = match opts.print_every {
-        Some(n) => deck::check_print_every(n)?,
-        None => deck::default_print_every(steps),
-    };
-    let sys = scene.build_system();
+    deck::check_name(&opts.name)?;
+    let plan = deck::DeckPlan::new(scene, &opts.name, opts.print_every)?;
+    let (dt, steps, print_every) = (plan.dt, plan.steps, plan.print_every);
     let mat = scene.material;
-    let n_atoms = sys.particles.len();
-    let nt = scene.bodies.len();
-    let skin = deck::skin(scene);
-    let duration = steps as f64 * dt;
-    let data = scene.data_file(deck::box_margin(scene, duration));
+    let (n_atoms, nt, skin) = (plan.n_atoms, plan.n_bodies, plan.skin);
     let name = &opts.name;
-    let data_file = format!("{name}.data");
-    let output_file = format!("{name}.out");
-    let columns = deck::columns(nt, n_atoms);
-    let scene_name = scene
-        .source
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let (data_file, output_file, scene_name) =
+        (&plan.data_file, &plan.output_file, &plan.scene_name);
+    let columns = &plan.columns;
     let per_type = |x: f64| vec![num(x); nt].join(" ");
     let per_pair = |x: f64| format!("{nt} {}", vec![num(x); nt * nt].join(" "));
 
@@ -388,43 +374,9 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let _ = writeln!(w, "pair_coeff      * *");
     let _ = writeln!(w, "timestep        {}   # s, the scene's dt", num(dt));
     let _ = writeln!(w);
-    let mut integrated = vec![];
-    for (b, body) in scene.bodies.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            "group           b{} type {}   # body {b}: {} monomer(s)",
-            b + 1,
-            b + 1,
-            body.monomers.len()
-        );
-        if !body.prescribed {
-            integrated.push((b + 1).to_string());
-        }
-    }
-    if !integrated.is_empty() {
-        let _ = writeln!(
-            w,
-            "group           integrated type {}",
-            integrated.join(" ")
-        );
-        let _ = writeln!(w, "fix             integrate integrated nve/sphere");
-    }
-    for (b, body) in scene.bodies.iter().enumerate() {
-        if body.prescribed {
-            let v = body.velocity;
-            let _ = writeln!(
-                w,
-                "fix             move_b{} b{} move linear {} {} {} units box   # prescribed motion, m/s",
-                b + 1,
-                b + 1,
-                num(v.x),
-                num(v.y),
-                num(v.z)
-            );
-        }
-    }
+    deck::write_body_groups(w, scene, "", "");
     let _ = writeln!(w);
-    let rsum = (n_atoms == 2).then(|| sys.particles.radius[0] + sys.particles.radius[1]);
+    let rsum = plan.two_atom_radius_sum;
     let (defs, names) = deck::column_variables(nt, n_atoms, rsum);
     let _ = writeln!(
         w,
@@ -439,30 +391,19 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     }
     let title = format!("# {} liggghts: {}", deck::OUTPUT_FORMAT, columns.join(" "));
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
-    let _ = writeln!(w, "thermo          {}", (steps / 10).max(1));
-    let _ = writeln!(w, "thermo_style    custom step atoms ke");
-    let _ = writeln!(w, "run             {steps}");
-    let _ = writeln!(w, "unfix           out");
-    let _ = writeln!(
-        w,
-        "print           \"{row}\" append {output_file} screen no"
-    );
-    let _ = writeln!(
-        w,
-        "print           \"# end steps=${{stp}}\" append {output_file} screen no"
-    );
+    deck::write_run(w, &plan, "custom step atoms ke", &row, "# end steps=${stp}");
 
     Ok(LiggghtsDeck {
         name: name.clone(),
         input_file: format!("in.{name}"),
         input: s,
-        data_file,
-        data: data.to_text(DataWriteOptions { style_hint: false }),
-        output_file,
+        data_file: plan.data_file.clone(),
+        data: plan.data.to_text(DataWriteOptions { style_hint: false }),
+        output_file: plan.output_file.clone(),
         steps,
         print_every,
         dt,
-        columns,
+        columns: plan.columns.clone(),
     })
 }
 
