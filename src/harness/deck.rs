@@ -298,3 +298,58 @@ pub fn check_name(name: &str) -> Result<()> {
         ))
     }
 }
+
+/// A written deck (text only; `dustmd decks` writes it to disk), LAMMPS or LIGGGHTS.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deck {
+    /// The code it is written for.
+    pub code: super::run::Code,
+    /// Deck name.
+    pub name: String,
+    /// `in.<name>`.
+    pub input_file: String,
+    /// Input script text.
+    pub input: String,
+    /// `<name>.data`.
+    pub data_file: String,
+    /// Data file text.
+    pub data: String,
+    /// `<name>.out`, written by the run (format: this module's contract).
+    pub output_file: String,
+    /// Steps run.
+    pub steps: u64,
+    /// Print interval (steps).
+    pub print_every: u64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Output columns.
+    pub columns: Vec<String>,
+    /// `<name>.dump` (final state of every atom) when asked for (LAMMPS only).
+    pub dump_file: Option<String>,
+}
+
+impl Deck {
+    /// (file name, text) of the files to write: the input script and the data file.
+    /// (Outputs the run writes: [`Self::output_file`] and [`Self::dump_file`].)
+    pub fn files(&self) -> Vec<(String, String)> {
+        vec![
+            (self.input_file.clone(), self.input.clone()),
+            (self.data_file.clone(), self.data.clone()),
+        ]
+    }
+
+    /// Run this deck in its code (temporary directory, timeout) and parse its output file.
+    pub fn run(
+        &self,
+        opts: &super::run::RunOptions,
+    ) -> Result<(super::run::CodeRun, super::parse::DeckOutput)> {
+        let mut expected = vec![self.output_file.as_str()];
+        if let Some(d) = &self.dump_file {
+            expected.push(d);
+        }
+        let run =
+            super::run::run_code(self.code, &self.files(), &self.input_file, &expected, opts)?;
+        let out = super::parse::DeckOutput::read(&run.dir.join(&self.output_file))?;
+        Ok((run, out))
+    }
+}

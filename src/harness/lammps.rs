@@ -69,31 +69,7 @@ impl LammpsDeckOptions {
 }
 
 /// A written LAMMPS deck (text only; see `dustmd decks` for writing it to disk).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LammpsDeck {
-    /// Deck name.
-    pub name: String,
-    /// `in.<name>`.
-    pub input_file: String,
-    /// Input script text.
-    pub input: String,
-    /// `<name>.data`.
-    pub data_file: String,
-    /// Data file text.
-    pub data: String,
-    /// `<name>.out`, written by the run (format: [`super::deck`]).
-    pub output_file: String,
-    /// Steps run.
-    pub steps: u64,
-    /// Print interval (steps).
-    pub print_every: u64,
-    /// Time step (s).
-    pub dt: f64,
-    /// Output columns.
-    pub columns: Vec<String>,
-    /// `<name>.dump` (final state of every atom) when asked for.
-    pub dump_file: Option<String>,
-}
+pub type LammpsDeck = deck::Deck;
 
 fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &str) -> HarnessError {
     HarnessError::Unsupported {
@@ -425,7 +401,8 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         );
     }
 
-    Ok(LammpsDeck {
+    Ok(deck::Deck {
+        code: super::run::Code::Lammps,
         name: name.clone(),
         input_file: format!("in.{name}"),
         input: s,
@@ -461,38 +438,5 @@ fn damping_comment(scene: &Scene) -> String {
             "# damping: viscoelastic eta = {} kg/(m s) -> damping viscoelastic, eta_n0 = eta/m* of each type pair, 1/(m s) (F = -eta_n0 a m* v_n)",
             num(eta),
         ),
-    }
-}
-
-impl LammpsDeck {
-    /// (file name, text) of the files to write: the input script and the data file.
-    /// (Outputs the run writes: [`Self::output_file`] and [`Self::dump_file`].)
-    pub fn files(&self) -> Vec<(String, String)> {
-        vec![
-            (self.input_file.clone(), self.input.clone()),
-            (self.data_file.clone(), self.data.clone()),
-        ]
-    }
-}
-
-impl LammpsDeck {
-    /// Run this deck in `lmp` (temporary directory, timeout) and parse its output file.
-    pub fn run(
-        &self,
-        opts: &super::run::RunOptions,
-    ) -> Result<(super::run::CodeRun, super::parse::DeckOutput)> {
-        let mut expected = vec![self.output_file.as_str()];
-        if let Some(d) = &self.dump_file {
-            expected.push(d);
-        }
-        let run = super::run::run_code(
-            super::run::Code::Lammps,
-            &self.files(),
-            &self.input_file,
-            &expected,
-            opts,
-        )?;
-        let out = super::parse::DeckOutput::read(&run.dir.join(&self.output_file))?;
-        Ok((run, out))
     }
 }

@@ -67,33 +67,7 @@ impl LiggghtsDeckOptions {
 }
 
 /// A written LIGGGHTS deck.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LiggghtsDeck {
-    pub name: String,
-    /// `in.<name>`.
-    pub input_file: String,
-    pub input: String,
-    /// `<name>.data`.
-    pub data_file: String,
-    pub data: String,
-    /// `<name>.out`, written by the run.
-    pub output_file: String,
-    pub steps: u64,
-    pub print_every: u64,
-    /// Time step (s).
-    pub dt: f64,
-    pub columns: Vec<String>,
-}
-
-impl LiggghtsDeck {
-    /// (file name, text) of the files to write.
-    pub fn files(&self) -> Vec<(String, String)> {
-        vec![
-            (self.input_file.clone(), self.input.clone()),
-            (self.data_file.clone(), self.data.clone()),
-        ]
-    }
-}
+pub type LiggghtsDeck = deck::Deck;
 
 fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &str) -> HarnessError {
     HarnessError::Unsupported {
@@ -393,7 +367,8 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
     deck::write_run(w, &plan, "custom step atoms ke", &row, "# end steps=${stp}");
 
-    Ok(LiggghtsDeck {
+    Ok(deck::Deck {
+        code: super::run::Code::Liggghts,
         name: name.clone(),
         input_file: format!("in.{name}"),
         input: s,
@@ -404,23 +379,6 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         print_every,
         dt,
         columns: plan.columns.clone(),
+        dump_file: None,
     })
-}
-
-impl LiggghtsDeck {
-    /// Run this deck in `liggghts` (temporary directory, timeout) and parse its output file.
-    pub fn run(
-        &self,
-        opts: &super::run::RunOptions,
-    ) -> Result<(super::run::CodeRun, super::parse::DeckOutput)> {
-        let run = super::run::run_code(
-            super::run::Code::Liggghts,
-            &self.files(),
-            &self.input_file,
-            &[&self.output_file],
-            opts,
-        )?;
-        let out = super::parse::DeckOutput::read(&run.dir.join(&self.output_file))?;
-        Ok((run, out))
-    }
 }
