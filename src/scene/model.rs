@@ -1,0 +1,373 @@
+//! The `preset`, `material` and `[model]` sections: material constants and the contact model
+//! slots (normal, damping, sliding, rolling, twisting), validated against the material.
+
+use super::input::{join, non_negative, positive, Ctx};
+use crate::contact::{
+    ContactModel, Damping, Detach, Normal, Rolling, Sliding, ThorntonNing, TnVariant, TwistShear,
+    Twisting, YieldLimit,
+};
+use crate::error::Result;
+use crate::material::{Material, PairProperties};
+use std::path::Path;
+use toml::{Table, Value};
+
+/// The `preset`, `material` and `[model]` keys of a document (scene or sweep spec): the
+/// preset's material and model, with the document's fields overriding them.
+pub fn material_and_model_of(doc: &Table, file: &Path) -> Result<(Material, ContactModel)> {
+    material_and_model(&Ctx { file }, doc)
+}
+
+pub(super) fn material_and_model(c: &Ctx, doc: &Table) -> Result<(Material, ContactModel)> {
+    let preset = match c.str_opt("", doc, "preset")? {
+        None => None,
+        Some(name) => Some(crate::preset::by_name(name).ok_or_else(|| {
+            c.value_err(
+                "preset",
+                format!("unknown model preset `{name}`"),
+                format!("one of: {}", crate::preset::NAMES.join(", ")),
+            )
+        })?),
+    };
+    let base_material = preset.map(|p| p.material).unwrap_or(Material::SILICA);
+    let material = parse_material(c, doc, base_material)?;
+    let base_model = preset
+        .map(|p| p.model_for(&material))
+        .unwrap_or_else(|| ContactModel::jkr(Detach::Displacement));
+    let model = match c.table("", doc, "model")? {
+        Some(m) => parse_model(c, m, &material, base_model)?,
+        None => base_model,
+    };
+    if let Err((slot, msg)) = model.validate() {
+        return Err(c.value_err(
+            &format!("model.{slot}"),
+            msg,
+            "see the README, scene format",
+        ));
+    }
+    if let Err((field, msg, valid)) = material.check_for_model(&model) {
+        return Err(c.value_err(&join("material", field), msg, valid));
+    }
+    Ok((material, model))
+}
+
+fn parse_material(c: &Ctx, doc: &Table, base: Material) -> Result<Material> {
+    let names = Material::PRESETS.join(", ");
+    match doc.get("material") {
+        None => Ok(base),
+        Some(Value::String(name)) => Material::preset(name).ok_or_else(|| {
+            c.value_err(
+                "material",
+                format!("unknown preset `{name}`"),
+                format!("one of: {names}, or a [material] table"),
+            )
+        }),
+        Some(Value::Table(t)) => {
+            c.known(
+                "material",
+                t,
+                &[
+                    "preset",
+                    "radius",
+                    "density",
+                    "surface_energy",
+                    "youngs_modulus",
+                    "poisson_ratio",
+                    "critical_rolling",
+                ],
+            )?;
+            let mut m = match c.str_opt("material", t, "preset")? {
+                None => base,
+                Some(name) => Material::preset(name).ok_or_else(|| {
+                    c.value_err(
+                        "material.preset",
+                        format!("unknown preset `{name}`"),
+                        format!("one of: {names}"),
+                    )
+                })?,
+            };
+            let p = "material";
+            // one physical range per field, shared with `Material::validate` (CLI flags)
+            let field = |key: &'static str| -> Result<Option<f64>> {
+                let x = c.f64_opt(p, t, key)?;
+                match x.map(|x| (x, Material::check_field(key, x))) {
+                    Some((x, Err(valid))) => {
+                        Err(c.value_err(&join(p, key), format!("{x:e} is out of range"), valid))
+                    }
+                    _ => Ok(x),
+                }
+            };
+            if let Some(x) = field("radius")? {
+                m.radius = x;
+            }
+            if let Some(x) = field("density")? {
+                m.density = x;
+            }
+            if let Some(x) = field("surface_energy")? {
+                m.surface_energy = x;
+            }
+            if let Some(x) = field("youngs_modulus")? {
+                m.youngs_modulus = x;
+            }
+            if let Some(x) = field("poisson_ratio")? {
+                m.poisson_ratio = x;
+            }
+            if let Some(x) = field("critical_rolling")? {
+                m.critical_rolling = x;
+            }
+            Ok(m)
+        }
+        Some(other) => Err(c.value_err(
+            "material",
+            format!(
+                "expected a preset name or a table, found {}",
+                other.type_str()
+            ),
+            format!("one of: {names}, or a [material] table"),
+        )),
+    }
+}
+
+/// Slots given in `[model]` replace the corresponding slots of `base` (the preset, or JKR only).
+fn parse_model(
+    c: &Ctx,
+    m: &Table,
+    material: &Material,
+    base: ContactModel,
+) -> Result<ContactModel> {
+    c.known(
+        "model",
+        m,
+        &["normal", "damping", "sliding", "rolling", "twisting"],
+    )?;
+    let mut model = base;
+    if let Some(t) = c.table("model", m, "normal")? {
+        let p = "model.normal";
+        let kind = c.kind(p, t, &["jkr", "hertz", "thornton_ning"])?;
+        model.normal = match kind {
+            "jkr" => {
+                c.known(p, t, &["kind", "detach"])?;
+                let detach = match c.str_opt(p, t, "detach")? {
+                    None | Some("displacement") => Detach::Displacement,
+                    Some("force") => Detach::Force,
+                    Some(o) => {
+                        return Err(c.value_err(
+                            &join(p, "detach"),
+                            format!("unknown detach rule `{o}`"),
+                            "\"displacement\" (break at -delta_c) or \"force\" (LAMMPS, break at -delta_po)",
+                        ))
+                    }
+                };
+                Normal::Jkr { detach }
+            }
+            "thornton_ning" => parse_thornton_ning(c, t, material)?,
+            _ => {
+                c.known(p, t, &["kind"])?;
+                Normal::Hertz
+            }
+        };
+    }
+    if let Some(t) = c.table("model", m, "damping")? {
+        let p = "model.damping";
+        let kind = c.kind(p, t, &["none", "viscoelastic", "constant"])?;
+        model.damping = match kind {
+            "none" => {
+                c.known(p, t, &["kind"])?;
+                Damping::None
+            }
+            "viscoelastic" => {
+                c.known(p, t, &["kind", "eta", "t_vis"])?;
+                let eta = c.f64_in(p, t, "eta", non_negative, ">= 0 kg/(m s)")?;
+                let t_vis = c.f64_in(p, t, "t_vis", non_negative, ">= 0 s")?;
+                let pp = PairProperties::same(material);
+                let eta = match (eta, t_vis) {
+                    (Some(e), None) => e,
+                    (None, Some(tv)) => {
+                        Damping::eta_from_t_vis(tv, pp.effective_modulus, material.poisson_ratio)
+                    }
+                    _ => {
+                        return Err(c.value_err(
+                            p,
+                            "give exactly one of `eta` and `t_vis`",
+                            "eta (kg/(m s)) or t_vis (s; eta = 2 t_vis E*/nu^2)",
+                        ))
+                    }
+                };
+                Damping::Viscoelastic { eta }
+            }
+            _ => {
+                c.known(p, t, &["kind", "coefficient"])?;
+                let coefficient = c
+                    .f64_in(p, t, "coefficient", non_negative, ">= 0 kg/s")?
+                    .ok_or_else(|| c.value_err(&join(p, "coefficient"), "missing", ">= 0 kg/s"))?;
+                Damping::Constant { coefficient }
+            }
+        };
+    }
+    if let Some(t) = c.table("model", m, "sliding")? {
+        let p = "model.sliding";
+        model.sliding = match c.kind(p, t, &["none", "wada", "mindlin"])? {
+            "none" => {
+                c.known(p, t, &["kind"])?;
+                None
+            }
+            "wada" => {
+                c.known(p, t, &["kind", "modifier"])?;
+                Some(Sliding::Wada {
+                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
+                })
+            }
+            _ => {
+                c.known(p, t, &["kind", "stiffness", "damping_ratio", "friction"])?;
+                Some(Sliding::Mindlin {
+                    stiffness: c.f64_in(p, t, "stiffness", positive, "> 0 Pa (omit for 8 G*)")?,
+                    damping_ratio: c
+                        .f64_in(p, t, "damping_ratio", non_negative, ">= 0")?
+                        .unwrap_or(0.0),
+                    friction: c
+                        .f64_in(p, t, "friction", non_negative, ">= 0")?
+                        .ok_or_else(|| {
+                            c.value_err(&join(p, "friction"), "missing", ">= 0 (mu_s)")
+                        })?,
+                })
+            }
+        };
+    }
+    if let Some(t) = c.table("model", m, "rolling")? {
+        let p = "model.rolling";
+        model.rolling = match c.kind(p, t, &["none", "wada", "sds"])? {
+            "none" => {
+                c.known(p, t, &["kind"])?;
+                None
+            }
+            "wada" => {
+                c.known(p, t, &["kind", "modifier"])?;
+                Some(Rolling::Wada {
+                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
+                })
+            }
+            _ => {
+                c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
+                let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
+                    c.f64_in(p, t, key, ok, valid)?
+                        .ok_or_else(|| c.value_err(&join(p, key), "missing", valid))
+                };
+                Some(Rolling::Sds {
+                    stiffness: req("stiffness", "> 0 N/m", positive)?,
+                    damping: c
+                        .f64_in(p, t, "damping", non_negative, ">= 0 N s/m")?
+                        .unwrap_or(0.0),
+                    friction: req("friction", ">= 0", non_negative)?,
+                })
+            }
+        };
+    }
+    if let Some(t) = c.table("model", m, "twisting")? {
+        let p = "model.twisting";
+        model.twisting = match c.kind(p, t, &["none", "wada", "marshall", "sds"])? {
+            "none" => {
+                c.known(p, t, &["kind"])?;
+                None
+            }
+            "wada" => {
+                c.known(p, t, &["kind", "modifier", "shear"])?;
+                let shear = match c.str_opt(p, t, "shear")? {
+                    None | Some("reduced") => TwistShear::Reduced,
+                    Some("half") => TwistShear::Half,
+                    Some("full") => TwistShear::Full,
+                    Some(o) => {
+                        return Err(c.value_err(
+                            &join(p, "shear"),
+                            format!("unknown shear modulus choice `{o}`"),
+                            "\"reduced\" (G*), \"half\" (G/2) or \"full\" (G)",
+                        ))
+                    }
+                };
+                Some(Twisting::Wada {
+                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
+                    shear,
+                })
+            }
+            "marshall" => {
+                c.known(p, t, &["kind"])?;
+                Some(Twisting::Marshall)
+            }
+            _ => {
+                c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
+                let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
+                    c.f64_in(p, t, key, ok, valid)?
+                        .ok_or_else(|| c.value_err(&join(p, key), "missing", valid))
+                };
+                Some(Twisting::Sds {
+                    stiffness: req("stiffness", "> 0 N m/rad", positive)?,
+                    damping: c
+                        .f64_in(p, t, "damping", non_negative, ">= 0 N m s/rad")?
+                        .unwrap_or(0.0),
+                    friction: req("friction", ">= 0 m", non_negative)?,
+                })
+            }
+        };
+    }
+    Ok(model)
+}
+
+/// `normal = { kind = "thornton_ning", variant = "textbook"|"liggghts", yield_stress | yield_ratio }`.
+fn parse_thornton_ning(c: &Ctx, t: &Table, material: &Material) -> Result<Normal> {
+    let p = "model.normal";
+    c.known(p, t, &["kind", "variant", "yield_stress", "yield_ratio"])?;
+    let variant = match c.str_opt(p, t, "variant")? {
+        None | Some("textbook") => TnVariant::Textbook,
+        Some("liggghts") => TnVariant::Liggghts,
+        Some(o) => {
+            return Err(c.value_err(
+                &join(p, "variant"),
+                format!("unknown variant `{o}`"),
+                "\"textbook\" (Thornton & Ning 1998, no adhesion; default) or \"liggghts\" (LIGGGHTS 3.8 model thornton_ning)",
+            ))
+        }
+    };
+    let stress = c.f64_in(
+        p,
+        t,
+        "yield_stress",
+        positive,
+        "> 0 Pa (limiting contact pressure p_y)",
+    )?;
+    let ratio = c.f64_in(
+        p,
+        t,
+        "yield_ratio",
+        crate::contact::thornton_ning::yield_ratio_is_valid,
+        "0 < yield_ratio <= 1 (a_y = ratio r_i)",
+    )?;
+    let yield_limit = match (stress, ratio) {
+        (Some(s), None) => YieldLimit::Stress(s),
+        (None, Some(q)) => YieldLimit::Ratio(q),
+        _ => {
+            return Err(c.value_err(
+                p,
+                "give exactly one of `yield_stress` and `yield_ratio`",
+                "yield_stress (Pa, p_y) or yield_ratio (a_y/r_i, 0 < ratio <= 1)",
+            ))
+        }
+    };
+    if variant == TnVariant::Liggghts && stress.is_some() {
+        return Err(c.value_err(
+            &join(p, "yield_stress"),
+            "the liggghts variant takes a yield ratio, as LIGGGHTS coefficientYieldRatio",
+            "yield_ratio (a_y = ratio r_i, 0 < ratio <= 1)",
+        ));
+    }
+    let tn = ThorntonNing::new(variant, yield_limit, &PairProperties::same(material));
+    if let Err(m) = tn.check() {
+        let key = if stress.is_some() {
+            "yield_stress"
+        } else {
+            "yield_ratio"
+        };
+        return Err(c.value_err(&join(p, key), m, "a yield limit giving p_y > 0"));
+    }
+    Ok(Normal::ThorntonNing {
+        variant,
+        yield_limit,
+    })
+}
