@@ -259,7 +259,7 @@ fn crosscheck_cli_table_json_and_exit_codes() {
     copy_dir(&cases_dir().join("tn_headon"), &cases.join("tn_headon"));
     let toml = cases.join("tn_headon/case.toml");
     let text = std::fs::read_to_string(&toml).unwrap();
-    let text = text.replacen("[tolerance.e]\nrel = 1e-6", "[tolerance.e]\nrel = 0.0", 1);
+    let text = text.replacen("[tolerance.e]\nrel = 1e-10", "[tolerance.e]\nrel = 0.0", 1);
     assert!(text.contains("rel = 0.0"));
     std::fs::write(&toml, text).unwrap();
     let out = dustmd(
@@ -381,4 +381,44 @@ fn bad_case_files_name_file_and_field() {
         let e = Case::load(&dir).unwrap_err().to_string();
         assert!(e.contains("case.toml") && e.contains(what), "{what}: {e}");
     }
+}
+
+#[test]
+fn a_recording_made_from_another_deck_fails_and_names_the_fix() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("jkr_pulloff");
+    copy_dir(&cases_dir().join("jkr_pulloff"), &dir);
+    let hash_check = |dir: &Path| {
+        let checks = check_case(&Case::load(dir).unwrap(), CheckOptions::default()).unwrap();
+        checks
+            .into_iter()
+            .find(|c| c.quantity.starts_with("decks of the recordings"))
+            .expect("no deck-hash check")
+    };
+    let ok = hash_check(&dir);
+    assert!(ok.pass, "{ok:?}");
+    // the committed hashes are those of the committed deck files (sha256sum -c would agree)
+    let recorded = std::fs::read_to_string(dir.join("recorded/pulloff.sha256")).unwrap();
+    let deck_files: Vec<(String, String)> = ["in.pulloff", "pulloff.data"]
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(dir.join("decks/pulloff").join(f)).unwrap();
+            (f.to_string(), text)
+        })
+        .collect();
+    assert_eq!(recorded, cases::deck_hashes(&deck_files));
+    // a recording whose deck differs (here: its hash file says so) fails, naming the command
+    let stale = recorded.replacen('5', "6", 1);
+    std::fs::write(dir.join("recorded/pulloff.sha256"), stale).unwrap();
+    let bad = hash_check(&dir);
+    assert!(!bad.pass);
+    let text = format!("{:?}", bad.engine);
+    assert!(
+        text.contains("deck changed since the recording")
+            && text.contains("dustmd refs update --case jkr_pulloff"),
+        "{text}"
+    );
+    std::fs::remove_file(dir.join("recorded/pulloff.sha256")).unwrap();
+    let missing = hash_check(&dir);
+    assert!(!missing.pass && format!("{:?}", missing.engine).contains("missing"));
 }

@@ -25,10 +25,11 @@ pub mod springs;
 pub mod tn;
 
 use super::compare::{file_change, rel_diff, Check, FileChange};
+use super::deck::Deck;
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
-use super::lammps::{write_lammps_deck, LammpsDeck, LammpsDeckOptions};
-use super::liggghts::{write_liggghts_deck, LiggghtsDeck, LiggghtsDeckOptions};
+use super::lammps::{write_lammps_deck, LammpsDeckOptions};
+use super::liggghts::{write_liggghts_deck, LiggghtsDeckOptions};
 use super::parse::DeckOutput;
 use super::run::{find_program, Code, CodeRun, RunOptions};
 use crate::engine::observe::centre_of_mass;
@@ -143,23 +144,6 @@ pub struct Run {
     pub final_dump: bool,
 }
 
-/// A written deck of either code.
-#[derive(Debug, Clone)]
-pub enum Deck {
-    Lammps(LammpsDeck),
-    Liggghts(LiggghtsDeck),
-}
-
-impl Deck {
-    /// (file name, text) of the deck files.
-    pub fn files(&self) -> Vec<(String, String)> {
-        match self {
-            Deck::Lammps(d) => d.files(),
-            Deck::Liggghts(d) => d.files(),
-        }
-    }
-}
-
 /// What a reference code wrote for a run.
 #[derive(Debug, Clone)]
 pub struct RefOutput {
@@ -168,6 +152,8 @@ pub struct RefOutput {
     pub out_text: String,
     /// Text of `<run>.dump`, when the run writes one.
     pub dump_text: Option<String>,
+    /// The code's log (`log.lammps` / `log.liggghts`) of the run, when kept (`recorded/<run>.log`).
+    pub log_text: Option<String>,
 }
 
 /// The engine on a run's scene: the same output layout as the decks, and the final state.
@@ -185,12 +171,12 @@ impl Run {
                 o.print_every = Some(self.print_every);
                 o.torques = self.torques;
                 o.final_dump = self.final_dump;
-                Ok(Deck::Lammps(write_lammps_deck(&self.scene, &o)?))
+                Ok(write_lammps_deck(&self.scene, &o)?)
             }
             Code::Liggghts => {
                 let mut o = LiggghtsDeckOptions::named(&self.name);
                 o.print_every = Some(self.print_every);
-                Ok(Deck::Liggghts(write_liggghts_deck(&self.scene, &o)?))
+                Ok(write_liggghts_deck(&self.scene, &o)?)
             }
         }
     }
@@ -201,27 +187,21 @@ impl Run {
             timeout,
             ..Default::default()
         };
-        let (run, out, dump) = match self.deck()? {
-            Deck::Lammps(d) => {
-                let (run, out) = d.run(&opts)?;
-                let dump = match &d.dump_file {
-                    Some(f) => Some(run.read(f)?),
-                    None => None,
-                };
-                (run, out, dump)
-            }
-            Deck::Liggghts(d) => {
-                let (run, out) = d.run(&opts)?;
-                (run, out, None)
-            }
+        let d = self.deck()?;
+        let (run, out) = d.run(&opts)?;
+        let dump = match &d.dump_file {
+            Some(f) => Some(run.read(f)?),
+            None => None,
         };
         let out_text = run.read(&format!("{}.out", self.name))?;
+        let log_text = Some(run.log.clone());
         Ok((
             run,
             RefOutput {
                 out,
                 out_text,
                 dump_text: dump,
+                log_text,
             },
         ))
     }
@@ -554,10 +534,13 @@ impl Case {
         } else {
             None
         };
+        let log_text =
+            std::fs::read_to_string(self.recorded_path(&format!("{}.log", run.name))).ok();
         Ok(RefOutput {
             out,
             out_text,
             dump_text,
+            log_text,
         })
     }
 
@@ -632,6 +615,57 @@ impl Ctx<'_> {
     }
 }
 
+/// SHA-256 of each deck file, one `<hex>  <file>` line each (the `sha256sum` format).
+pub fn deck_hashes(files: &[(String, String)]) -> String {
+    use sha2::{Digest, Sha256};
+    let mut s = String::new();
+    for (name, text) in files {
+        let digest = Sha256::digest(text.as_bytes());
+        for b in digest.iter() {
+            s.push_str(&format!("{b:02x}"));
+        }
+        s.push_str("  ");
+        s.push_str(name);
+        s.push('\n');
+    }
+    s
+}
+
+/// The recordings were made from the decks the writers produce now: for every run, the
+/// hashes in `recorded/<run>.sha256` equal those of the writer's deck (one text check).
+fn deck_hash_check(case: &Case) -> Result<Check> {
+    let mut stale = vec![];
+    let runs = case.runs()?;
+    for run in &runs {
+        let now = deck_hashes(&run.deck()?.files());
+        let file = format!("{}.sha256", run.name);
+        match std::fs::read_to_string(case.recorded_path(&file)) {
+            Ok(rec) if rec == now => {}
+            Ok(_) => stale.push(format!("{}: deck changed since the recording", run.name)),
+            Err(_) => stale.push(format!("{}: recorded/{file} missing", run.name)),
+        }
+    }
+    let verdict = if stale.is_empty() {
+        format!("{} of {} runs: same deck", runs.len(), runs.len())
+    } else {
+        format!(
+            "{} (re-record: dustmd refs update --case {})",
+            stale.join("; "),
+            case.name
+        )
+    };
+    let mut c = Check::text(
+        &case.name,
+        "decks of the recordings (SHA-256 of in.<run> and <run>.data)",
+        &verdict,
+        &format!("{} of {} runs: same deck", runs.len(), runs.len()),
+        "recorded/<run>.sha256",
+    );
+    c.pass = stale.is_empty();
+    c.rel_diff = if c.pass { 0.0 } else { 1.0 };
+    Ok(c)
+}
+
 /// Check one case: the engine against the recorded outputs and closed forms, and/or the live
 /// code against its recording.
 pub fn check_case(case: &Case, opts: CheckOptions) -> Result<Vec<Check>> {
@@ -653,6 +687,7 @@ pub fn check_case(case: &Case, opts: CheckOptions) -> Result<Vec<Check>> {
         c.pass = banner.contains(case.code().pinned_banner());
         c.rel_diff = if c.pass { 0.0 } else { 1.0 };
         checks.push(c);
+        checks.push(deck_hash_check(case)?);
         checks.extend(match case.spec.kind {
             Kind::Pulloff => pulloff::engine_checks(&ctx)?,
             Kind::Headon => headon::engine_checks(&ctx)?,
@@ -806,12 +841,21 @@ impl Writer<'_> {
         Ok(())
     }
 
-    /// Write a run's recorded outputs.
+    /// Write a run's recorded outputs, the code's log and the hashes of the deck files the
+    /// recording was made from (`recorded/<run>.sha256`, `sha256sum -c` format relative to
+    /// `decks/<run>/`).
     pub fn recorded(&mut self, run: &Run, out: &RefOutput) -> Result<()> {
         self.write(&format!("recorded/{}.out", run.name), &out.out_text)?;
         if let Some(d) = &out.dump_text {
             self.write(&format!("recorded/{}.dump", run.name), d)?;
         }
+        if let Some(log) = &out.log_text {
+            self.write(&format!("recorded/{}.log", run.name), log)?;
+        }
+        self.write(
+            &format!("recorded/{}.sha256", run.name),
+            &deck_hashes(&run.deck()?.files()),
+        )?;
         Ok(())
     }
 
