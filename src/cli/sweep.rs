@@ -1,0 +1,202 @@
+//! `dustmd sweep`.
+
+use anyhow::bail;
+use clap::Subcommand;
+use dustmd::output;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// e(v) sweep of aggregate collisions: samples × orientations × velocities from a spec file
+/// (format in the README). Writes runs.csv (one row per run: outcome, e_v, e, inter-body
+/// contacts, channels, drift), summary.csv (per velocity: mean e_v and e with 2σ errors of
+/// the mean, outcome counts), fits.json (power laws e_v = a v^b in the spec's windows,
+/// default the reference study's [0.01, 0.07] and [0.05, 0.33] m/s), e_v.svg, outcomes.svg,
+/// channels.svg and channels/<run>.csv. `--estimate` prints what a spec costs first.
+/// Interrupted sweeps continue with --resume; `--shard I/N` runs one slice (e.g. a SLURM
+/// array task) and `dustmd sweep merge DIR...` joins the slices.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Sweep spec file (TOML); omitted: the built-in demo
+    /// (reference_inputs/sweeps/demo.toml: 2 samples × 2 orientations × 6 speeds, 500
+    /// monomers per body, a few minutes on 2 cores).
+    spec: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = "sweep")]
+    out: PathBuf,
+    /// Run only slice I of N (0-based): canonical run indices ≡ I mod N.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Continue an interrupted sweep in --out (finished runs are kept, not re-run).
+    #[arg(long)]
+    resume: bool,
+    /// Collisions run at once (each single-threaded: results do not depend on it)
+    /// [default: the number of cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Print what the spec costs instead of running it: runs, monomer-steps and wall time
+    /// (bounds: every run at least its approach, at most its time cap) from a timed probe
+    /// of --probe-steps steps of one run on this machine; writes nothing.
+    #[arg(long)]
+    estimate: bool,
+    /// Steps of the --estimate probe.
+    #[arg(long, default_value_t = 300, requires = "estimate")]
+    probe_steps: u64,
+    /// With --estimate: print JSON.
+    #[arg(long, requires = "estimate")]
+    json: bool,
+    /// Stop the sweep (exit 2) at a run whose energy drift max |E(t) - E(0)| exceeds
+    /// 1e-2 K0; that run is not logged. Without it a warning goes to stderr and the row's
+    /// energy_drift_exceeded is true.
+    #[arg(long)]
+    strict: bool,
+}
+
+pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    let SweepArgs {
+        merge,
+        spec,
+        out,
+        shard,
+        resume,
+        jobs,
+        estimate,
+        probe_steps,
+        json,
+        strict,
+    } = args;
+    use dustmd::experiment::sweep;
+    if estimate {
+        if merge.is_some() {
+            bail!("--estimate applies to a spec, not to `sweep merge`");
+        }
+        if jobs == Some(0) {
+            bail!("--jobs 0: at least 1 concurrent run");
+        }
+        if probe_steps == 0 {
+            bail!("--probe-steps 0: the probe needs at least 1 step");
+        }
+        let spec = match &spec {
+            Some(path) => sweep::SweepSpec::from_file(path)?,
+            None => sweep::SweepSpec::from_str(
+                sweep::DEMO_SPEC,
+                std::path::Path::new("built-in demo.toml"),
+            )?,
+        };
+        let jobs =
+            jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let e = sweep::estimate(&spec, probe_steps, jobs)?;
+        if json {
+            print!("{}", output::json_text(&e)?);
+        } else {
+            print!("{}", sweep::estimate_text(&e));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let rows = match merge {
+        Some(SweepCommand::Compare { dirs, out }) => {
+            use dustmd::experiment::compare;
+            let rows = compare::compare(&dirs)?;
+            let text = compare::table(&rows);
+            output::write_atomic(&out.join("compare.txt"), text.as_bytes())?;
+            output::write_csv(&out.join("compare.csv"), &rows)?;
+            output::write_atomic(
+                &out.join("e_v_vs_size.svg"),
+                compare::plot_by_size(&rows).to_svg().as_bytes(),
+            )?;
+            print!("{text}");
+            println!(
+                "wrote {}/compare.txt, compare.csv, e_v_vs_size.svg",
+                out.display()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(SweepCommand::Merge { dirs, out }) => {
+            let rows = sweep::merge(&dirs, &out)?;
+            let spec = sweep::SweepSpec::from_file(&out.join("spec.toml"))?;
+            (rows, spec, out, true)
+        }
+        None => {
+            let spec = match spec {
+                Some(path) => sweep::SweepSpec::from_file(&path)?,
+                None => {
+                    eprintln!("sweep: no spec given, running the built-in demo (reference_inputs/sweeps/demo.toml)");
+                    sweep::SweepSpec::from_str(
+                        sweep::DEMO_SPEC,
+                        std::path::Path::new("built-in demo.toml"),
+                    )?
+                }
+            };
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
+            let opts = sweep::SweepOptions {
+                shard,
+                resume,
+                jobs,
+                strict,
+            };
+            let rows = sweep::run(&spec, &out, &opts)?;
+            (rows, spec, out, shard.is_none())
+        }
+    };
+    let (rows, spec, out, complete) = rows;
+    if complete {
+        let summary = sweep::summarise(&spec, &rows);
+        let fits = sweep::fits(&spec, &summary);
+        print!("{}", sweep::summary_table(&summary, &fits));
+        println!(
+            "wrote {}/runs.csv, summary.csv, fits.json, e_v.svg, outcomes.svg, channels.svg",
+            out.display()
+        );
+    } else {
+        println!(
+            "shard done: {} runs in {}/runs.csv; join the shards with `dustmd sweep merge`",
+            rows.len(),
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `dustmd sweep merge`.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Merge finished shard directories into one sweep (identical to an unsharded run).
+    Merge {
+        /// Shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory of the merged sweep.
+        #[arg(long, default_value = "sweep-merged")]
+        out: PathBuf,
+    },
+    /// Compare finished sweeps that differ in one thing (body size, a model or preparation
+    /// choice): per speed e_v ± 2σ, outcomes, inter-body contacts, channel shares and Δe_v
+    /// against the first; writes OUT/compare.txt, compare.csv and e_v_vs_size.svg.
+    Compare {
+        /// Finished sweep directories (each with spec.toml and runs.csv); the first is the
+        /// reference of Δe_v.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "sweep-compare")]
+        out: PathBuf,
+    },
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("`{s}`: expected I/N, e.g. 0/4"))?;
+    let i: usize = i.parse().map_err(|_| format!("`{s}`: I is not a number"))?;
+    let n: usize = n.parse().map_err(|_| format!("`{s}`: N is not a number"))?;
+    if n == 0 || i >= n {
+        return Err(format!("`{s}`: need 0 <= I < N"));
+    }
+    Ok((i, n))
+}
