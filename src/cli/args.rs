@@ -1,6 +1,7 @@
 //! Argument types shared by several subcommands.
 
 use clap::ValueEnum;
+use dustmd::contact::Detach;
 use dustmd::output;
 
 /// Break rule of a JKR contact.
@@ -10,6 +11,15 @@ pub enum DetachArg {
     Displacement,
     /// break at the force minimum δ = −δ_po (LAMMPS `jkr`)
     Force,
+}
+
+impl DetachArg {
+    pub(super) fn detach(self) -> Detach {
+        match self {
+            DetachArg::Displacement => Detach::Displacement,
+            DetachArg::Force => Detach::Force,
+        }
+    }
 }
 
 /// Trajectory format (`--dump-format`).

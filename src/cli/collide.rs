@@ -4,13 +4,12 @@ use super::args::{dump_options, DetachArg, DumpFormatArg, LengthUnitArg};
 use anyhow::{bail, Context};
 use clap::ValueEnum;
 use dustmd::aggregate;
-use dustmd::contact::{ContactModel, Damping, Detach, Normal, TnVariant, YieldLimit};
-use dustmd::experiment::collide::{self, MonomerCollision};
-use dustmd::material::{Material, PairProperties};
+use dustmd::contact::TnVariant;
+use dustmd::experiment::collide::{
+    self, ClosedForm, Family, ModelChoice, MonomerCollision, NormalLaw,
+};
 use dustmd::output;
 use dustmd::output::aggregate_io;
-use dustmd::preset;
-use dustmd::theory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -184,49 +183,35 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
     if let Some(n) = threads {
         dustmd::engine::simulation::check_threads("--threads", n)?;
     }
-    if matches!(normal, Some(NormalArg::Hertz)) && detach.is_some() {
-        bail!("--detach applies to the JKR normal slot only (Hertz has no adhesion and no break rule)");
-    }
     if let Some(g) = gap {
         if !(g.is_finite() && g >= 0.0) {
             bail!("--gap {g:e}: the initial surface gap must be >= 0 m (finite)");
         }
     }
     let dump_every = dump_every.unwrap_or(1000);
-    let mut material = Material::SILICA;
-    if let Some(g) = surface_energy {
-        if let Err(valid) = Material::check_field("surface_energy", g) {
-            bail!("--surface-energy {g}: out of range (valid: {valid})");
-        }
-        material.surface_energy = g;
-    }
-    let mut model = match family {
-        ModelArg::Jkr => ContactModel::jkr(Detach::Displacement),
-        ModelArg::Wada => preset::seizinger_silicate().model_for(&material),
-        ModelArg::Lammps => preset::lammps_silica().model_for(&material),
+    let family = match family {
+        ModelArg::Jkr => Family::Jkr,
+        ModelArg::Wada => Family::Wada,
+        ModelArg::Lammps => Family::Lammps,
     };
-    let family_detach = match model.normal {
-        Normal::Jkr { detach } => detach,
-        _ => Detach::Displacement,
-    };
-    let detach = match detach {
-        Some(DetachArg::Displacement) => Detach::Displacement,
-        Some(DetachArg::Force) => Detach::Force,
-        None => family_detach,
-    };
-    model.normal = collide_normal(
-        normal.unwrap_or(NormalArg::Jkr),
-        detach,
-        tn_variant,
+    let (material, model) = ModelChoice {
+        family,
+        normal: normal.map(|n| match n {
+            NormalArg::Jkr => NormalLaw::Jkr,
+            NormalArg::Hertz => NormalLaw::Hertz,
+            NormalArg::ThorntonNing => NormalLaw::ThorntonNing,
+        }),
+        detach: detach.map(DetachArg::detach),
+        tn_variant: tn_variant.map(|v| match v {
+            TnVariantArg::Textbook => TnVariant::Textbook,
+            TnVariantArg::Liggghts => TnVariant::Liggghts,
+        }),
         yield_ratio,
         yield_stress,
-    )?;
-    if let Err((_, msg, valid)) = material.check_for_model(&model) {
-        bail!("--surface-energy {msg} (valid: {valid})");
+        surface_energy,
+        damping,
     }
-    if let Some(d) = &damping {
-        model.damping = parse_damping(d, &material)?;
-    }
+    .resolve()?;
     if let (Some(pa), Some(ta)) = (&projectile, &target) {
         let load = |p: &PathBuf| {
             aggregate_io::load(p).with_context(|| format!("reading aggregate {}", p.display()))
@@ -375,50 +360,29 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
             d.slope,
             u = d.unit
         );
-        let tn_closed_form = matches!(
-            model.normal,
-            Normal::ThorntonNing {
-                variant: TnVariant::Textbook,
-                ..
-            }
-        );
-        if let Normal::ThorntonNing { variant, .. } = model.normal {
-            let props = PairProperties::same(&material);
-            let p = dustmd::contact::PairParams::new(props, material.poisson_ratio, &model);
-            let tn = p.thornton_ning;
-            println!(
-                "thornton-ning      {}: p_y = {:.4e} Pa, a_y = {:.4e} m, w = {:.3e} J/m^2",
-                variant.name(),
-                tn.yield_stress,
-                tn.yield_radius,
-                tn.work_of_adhesion
-            );
-            if tn_closed_form && model.damping.is_none() && impact_parameter == 0.0 {
-                let vy = tn.yield_velocity(props.reduced_mass);
+        match collide::closed_form(&c, family) {
+            Some(ClosedForm::ThorntonNing {
+                variant,
+                yield_stress,
+                yield_radius,
+                work_of_adhesion,
+                restitution,
+            }) => {
                 println!(
-                    "closed form        v_y = {vy:.6} m/s, e(v) (Thornton & Ning 1998) = {:.6}",
-                    theory::tn_restitution(velocity, vy)
+                    "thornton-ning      {}: p_y = {yield_stress:.4e} Pa, a_y = {yield_radius:.4e} m, w = {work_of_adhesion:.3e} J/m^2",
+                    variant.name(),
                 );
+                if let Some((vy, e)) = restitution {
+                    println!(
+                        "closed form        v_y = {vy:.6} m/s, e(v) (Thornton & Ning 1998) = {e:.6}"
+                    );
+                }
             }
-        } else if model.damping.is_none()
-            && impact_parameter == 0.0
-            && family == ModelArg::Jkr
-            && matches!(model.normal, Normal::Jkr { .. })
-        {
-            let th = theory::report(&material);
-            let vs = match detach {
-                Detach::Displacement => th.displacement.v_stick,
-                Detach::Force => th.force.v_stick,
-            };
-            let e_th = if velocity > vs {
-                (1.0 - (vs / velocity).powi(2)).sqrt()
-            } else {
-                0.0
-            };
-            println!(
-                "closed form        v_stick = {vs:.6} m/s ({}), e = sqrt(1 - (v_stick/v)^2) = {e_th:.6}",
-                detach_name(detach)
-            );
+            Some(ClosedForm::JkrSticking { detach, v_stick, e }) => println!(
+                "closed form        v_stick = {v_stick:.6} m/s ({}), e = sqrt(1 - (v_stick/v)^2) = {e:.6}",
+                detach.name()
+            ),
+            None => {}
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -457,63 +421,4 @@ pub enum TnVariantArg {
     /// exactly what LIGGGHTS 3.8 `model thornton_ning` computes: incremental, adhesive with
     /// w = 2γ, a_y = ratio·r_i, no normal damping
     Liggghts,
-}
-
-/// Normal slot of `collide` from its flags.
-fn collide_normal(
-    normal: NormalArg,
-    detach: Detach,
-    tn_variant: Option<TnVariantArg>,
-    yield_ratio: Option<f64>,
-    yield_stress: Option<f64>,
-) -> anyhow::Result<Normal> {
-    if normal != NormalArg::ThorntonNing {
-        if tn_variant.is_some() || yield_ratio.is_some() || yield_stress.is_some() {
-            bail!(
-                "--tn-variant, --yield-ratio and --yield-stress belong to --normal thornton-ning"
-            );
-        }
-        return Ok(match normal {
-            NormalArg::Hertz => Normal::Hertz,
-            _ => Normal::Jkr { detach },
-        });
-    }
-    let variant = match tn_variant.unwrap_or(TnVariantArg::Textbook) {
-        TnVariantArg::Textbook => TnVariant::Textbook,
-        TnVariantArg::Liggghts => TnVariant::Liggghts,
-    };
-    let yield_limit = match (yield_ratio, yield_stress) {
-        (Some(q), None) => YieldLimit::Ratio(q),
-        (None, Some(p)) => YieldLimit::Stress(p),
-        _ => bail!(
-            "--normal thornton-ning needs exactly one of --yield-ratio (a_y/r, 0 < ratio <= 1) and --yield-stress (p_y in Pa, textbook only)"
-        ),
-    };
-    Ok(Normal::ThorntonNing {
-        variant,
-        yield_limit,
-    })
-}
-
-fn parse_damping(s: &str, material: &Material) -> anyhow::Result<Damping> {
-    if s == "none" {
-        return Ok(Damping::None);
-    }
-    if let Some(t) = s.strip_prefix("viscoelastic:") {
-        let t_vis: f64 = t
-            .parse()
-            .with_context(|| format!("--damping {s}: T_vis `{t}` is not a number (seconds)"))?;
-        if !(t_vis.is_finite() && t_vis >= 0.0) {
-            bail!("--damping {s}: T_vis must be >= 0 s");
-        }
-        let p = PairProperties::same(material);
-        return Ok(Damping::Viscoelastic {
-            eta: Damping::eta_from_t_vis(t_vis, p.effective_modulus, material.poisson_ratio),
-        });
-    }
-    bail!("--damping `{s}`: valid values are `none` or `viscoelastic:<T_vis in s>` (e.g. viscoelastic:1.25e-11)")
-}
-
-fn detach_name(d: Detach) -> &'static str {
-    d.name()
 }

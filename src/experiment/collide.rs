@@ -1,12 +1,12 @@
 //! Head-on or off-axis collision of two monomers (`dustmd collide`).
 
-use crate::contact::{ContactModel, Normal};
+use crate::contact::{ContactModel, Damping, Detach, Normal, PairParams, TnVariant, YieldLimit};
 use crate::engine::observe::{Dissipation, EnergyBudget};
 use crate::engine::simulation::{dt_limit, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
-use crate::material::Material;
+use crate::material::{Material, PairProperties};
 use crate::theory;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
@@ -340,4 +340,477 @@ pub fn sticking_threshold(
 /// True for a model whose normal slot is JKR.
 pub fn is_adhesive(model: &ContactModel) -> bool {
     matches!(model.normal, Normal::Jkr { .. })
+}
+
+/// Contact model family of a monomer collision (`dustmd collide --model`), before the choices
+/// of a [`ModelChoice`] replace its slots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// JKR normal force only, break rule displacement.
+    Jkr,
+    /// Preset `seizinger_silicate` (Wada sliding/rolling/twisting, viscoelastic damping).
+    Wada,
+    /// Preset `lammps_silica` (what `pair_style granular` runs).
+    Lammps,
+}
+
+/// Normal force law that replaces the family's normal slot (`dustmd collide --normal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NormalLaw {
+    /// JKR adhesion with the chosen (or the family's) break rule.
+    Jkr,
+    /// Hertz, no adhesion.
+    Hertz,
+    /// Thornton–Ning elastic–perfectly-plastic; needs exactly one yield limit.
+    ThorntonNing,
+}
+
+/// Invalid choices of a monomer collision's model. The messages name the `dustmd collide`
+/// flags the choices come from and what is valid.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelChoiceError {
+    #[error(
+        "--detach applies to the JKR normal slot only (Hertz has no adhesion and no break rule)"
+    )]
+    DetachWithoutJkr,
+    #[error("--surface-energy {value}: out of range (valid: {valid})")]
+    SurfaceEnergy { value: f64, valid: &'static str },
+    #[error("--tn-variant, --yield-ratio and --yield-stress belong to --normal thornton-ning")]
+    YieldWithoutThorntonNing,
+    #[error(
+        "--normal thornton-ning needs exactly one of --yield-ratio (a_y/r, 0 < ratio <= 1) and --yield-stress (p_y in Pa, textbook only)"
+    )]
+    YieldLimit,
+    #[error("--surface-energy {message} (valid: {valid})")]
+    MaterialForModel {
+        message: String,
+        valid: &'static str,
+    },
+    #[error("--damping {spec}: T_vis `{value}` is not a number (seconds)")]
+    DampingNumber {
+        spec: String,
+        value: String,
+        #[source]
+        source: std::num::ParseFloatError,
+    },
+    #[error("--damping {spec}: T_vis must be >= 0 s")]
+    DampingRange { spec: String },
+    #[error(
+        "--damping `{spec}`: valid values are `none` or `viscoelastic:<T_vis in s>` (e.g. viscoelastic:1.25e-11)"
+    )]
+    DampingSyntax { spec: String },
+}
+
+/// The model of a monomer collision as `dustmd collide` is given it: a family and the slots and
+/// material values that replace the family's. [`ModelChoice::resolve`] makes the material and
+/// the contact model. The material is silica (physics.md §1) with `surface_energy` replaced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelChoice {
+    pub family: Family,
+    /// Normal law; `None`: JKR.
+    pub normal: Option<NormalLaw>,
+    /// JKR break rule; `None`: the family's (force for `Lammps`, else displacement).
+    pub detach: Option<Detach>,
+    /// Thornton–Ning variant; `None`: textbook.
+    pub tn_variant: Option<TnVariant>,
+    /// Thornton–Ning yield radius over the monomer radius, a_y = ratio·r.
+    pub yield_ratio: Option<f64>,
+    /// Thornton–Ning limiting contact pressure p_y (Pa), textbook only.
+    pub yield_stress: Option<f64>,
+    /// Surface energy of one surface γ (J/m²); `None`: silica's.
+    pub surface_energy: Option<f64>,
+    /// Normal damping, `none` or `viscoelastic:<T_vis in s>` (η = 2 T_vis E*/ν²); `None`: the
+    /// family's.
+    pub damping: Option<String>,
+}
+
+impl ModelChoice {
+    /// The family's model with nothing replaced.
+    pub fn family(family: Family) -> Self {
+        ModelChoice {
+            family,
+            normal: None,
+            detach: None,
+            tn_variant: None,
+            yield_ratio: None,
+            yield_stress: None,
+            surface_energy: None,
+            damping: None,
+        }
+    }
+
+    /// Material and contact model of these choices, checked in the order the flags are
+    /// reported: break rule, surface energy, normal slot, material for the model, damping.
+    pub fn resolve(&self) -> std::result::Result<(Material, ContactModel), ModelChoiceError> {
+        if self.normal == Some(NormalLaw::Hertz) && self.detach.is_some() {
+            return Err(ModelChoiceError::DetachWithoutJkr);
+        }
+        let mut material = Material::SILICA;
+        if let Some(g) = self.surface_energy {
+            if let Err(valid) = Material::check_field("surface_energy", g) {
+                return Err(ModelChoiceError::SurfaceEnergy { value: g, valid });
+            }
+            material.surface_energy = g;
+        }
+        let mut model = match self.family {
+            Family::Jkr => ContactModel::jkr(Detach::Displacement),
+            Family::Wada => crate::preset::seizinger_silicate().model_for(&material),
+            Family::Lammps => crate::preset::lammps_silica().model_for(&material),
+        };
+        let family_detach = match model.normal {
+            Normal::Jkr { detach } => detach,
+            _ => Detach::Displacement,
+        };
+        model.normal = self.normal_slot(self.detach.unwrap_or(family_detach))?;
+        if let Err((_, message, valid)) = material.check_for_model(&model) {
+            return Err(ModelChoiceError::MaterialForModel { message, valid });
+        }
+        if let Some(d) = &self.damping {
+            model.damping = parse_damping(d, &material)?;
+        }
+        Ok((material, model))
+    }
+
+    fn normal_slot(&self, detach: Detach) -> std::result::Result<Normal, ModelChoiceError> {
+        let normal = self.normal.unwrap_or(NormalLaw::Jkr);
+        if normal != NormalLaw::ThorntonNing {
+            if self.tn_variant.is_some()
+                || self.yield_ratio.is_some()
+                || self.yield_stress.is_some()
+            {
+                return Err(ModelChoiceError::YieldWithoutThorntonNing);
+            }
+            return Ok(match normal {
+                NormalLaw::Hertz => Normal::Hertz,
+                _ => Normal::Jkr { detach },
+            });
+        }
+        let yield_limit = match (self.yield_ratio, self.yield_stress) {
+            (Some(q), None) => YieldLimit::Ratio(q),
+            (None, Some(p)) => YieldLimit::Stress(p),
+            _ => return Err(ModelChoiceError::YieldLimit),
+        };
+        Ok(Normal::ThorntonNing {
+            variant: self.tn_variant.unwrap_or(TnVariant::Textbook),
+            yield_limit,
+        })
+    }
+}
+
+/// Normal damping from `none` or `viscoelastic:<T_vis in s>` for a pair of `material`
+/// monomers: η = 2 T_vis E*/ν² ([`Damping::eta_from_t_vis`]).
+pub fn parse_damping(
+    spec: &str,
+    material: &Material,
+) -> std::result::Result<Damping, ModelChoiceError> {
+    if spec == "none" {
+        return Ok(Damping::None);
+    }
+    let Some(t) = spec.strip_prefix("viscoelastic:") else {
+        return Err(ModelChoiceError::DampingSyntax { spec: spec.into() });
+    };
+    let t_vis: f64 = t
+        .parse()
+        .map_err(|source| ModelChoiceError::DampingNumber {
+            spec: spec.into(),
+            value: t.into(),
+            source,
+        })?;
+    if !(t_vis.is_finite() && t_vis >= 0.0) {
+        return Err(ModelChoiceError::DampingRange { spec: spec.into() });
+    }
+    let p = PairProperties::same(material);
+    Ok(Damping::Viscoelastic {
+        eta: Damping::eta_from_t_vis(t_vis, p.effective_modulus, material.poisson_ratio),
+    })
+}
+
+/// Closed-form reference of a monomer collision, printed next to its result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ClosedForm {
+    /// Thornton–Ning yield parameters of the pair; `restitution` = (v_y in m/s, e(v)) of the
+    /// textbook law (Thornton & Ning 1998; physics.md §6), for an undamped head-on collision.
+    ThorntonNing {
+        variant: TnVariant,
+        /// Limiting contact pressure p_y (Pa).
+        yield_stress: f64,
+        /// Yield contact radius a_y (m).
+        yield_radius: f64,
+        /// Work of adhesion w (J/m²).
+        work_of_adhesion: f64,
+        restitution: Option<(f64, f64)>,
+    },
+    /// Undamped head-on JKR pair (physics.md §2): sticks below v_stick (m/s), above it
+    /// `e = sqrt(1 − (v_stick/v)²)`.
+    JkrSticking {
+        detach: Detach,
+        v_stick: f64,
+        e: f64,
+    },
+}
+
+/// The closed form that applies to collision `c` of model family `family`, if any: the
+/// Thornton–Ning parameters for a Thornton–Ning normal slot, the JKR sticking law for an
+/// undamped head-on collision of the bare JKR family.
+pub fn closed_form(c: &MonomerCollision, family: Family) -> Option<ClosedForm> {
+    let (material, model) = (&c.material, &c.model);
+    let head_on_undamped = model.damping.is_none() && c.impact_parameter == 0.0;
+    match model.normal {
+        Normal::ThorntonNing { variant, .. } => {
+            let props = PairProperties::same(material);
+            let tn = PairParams::new(props, material.poisson_ratio, model).thornton_ning;
+            let restitution = (variant == TnVariant::Textbook && head_on_undamped).then(|| {
+                let vy = tn.yield_velocity(props.reduced_mass);
+                (vy, theory::tn_restitution(c.velocity, vy))
+            });
+            Some(ClosedForm::ThorntonNing {
+                variant,
+                yield_stress: tn.yield_stress,
+                yield_radius: tn.yield_radius,
+                work_of_adhesion: tn.work_of_adhesion,
+                restitution,
+            })
+        }
+        Normal::Jkr { detach } if head_on_undamped && family == Family::Jkr => {
+            let th = theory::report(material);
+            let v_stick = match detach {
+                Detach::Displacement => th.displacement.v_stick,
+                Detach::Force => th.force.v_stick,
+            };
+            let e = if c.velocity > v_stick {
+                (1.0 - (v_stick / c.velocity).powi(2)).sqrt()
+            } else {
+                0.0
+            };
+            Some(ClosedForm::JkrSticking { detach, v_stick, e })
+        }
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn choice(f: impl FnOnce(&mut ModelChoice)) -> ModelChoice {
+        let mut c = ModelChoice::family(Family::Jkr);
+        f(&mut c);
+        c
+    }
+
+    #[test]
+    fn families_resolve_to_their_presets_with_their_break_rules() {
+        let (m, jkr) = ModelChoice::family(Family::Jkr).resolve().unwrap();
+        assert_eq!(m, Material::SILICA);
+        assert_eq!(jkr, ContactModel::jkr(Detach::Displacement));
+        let (_, wada) = ModelChoice::family(Family::Wada).resolve().unwrap();
+        assert_eq!(
+            wada,
+            crate::preset::seizinger_silicate().model_for(&Material::SILICA)
+        );
+        let (_, lammps) = ModelChoice::family(Family::Lammps).resolve().unwrap();
+        assert_eq!(
+            lammps,
+            crate::preset::lammps_silica().model_for(&Material::SILICA)
+        );
+        assert_eq!(
+            lammps.normal,
+            Normal::Jkr {
+                detach: Detach::Force
+            }
+        );
+        // --detach replaces the family's rule, other slots stay
+        let mut c = ModelChoice::family(Family::Lammps);
+        c.detach = Some(Detach::Displacement);
+        let (_, m) = c.resolve().unwrap();
+        assert_eq!(
+            m.normal,
+            Normal::Jkr {
+                detach: Detach::Displacement
+            }
+        );
+        assert_eq!(m.sliding, lammps.sliding);
+    }
+
+    #[test]
+    fn normal_slot_and_its_flag_conflicts() {
+        let (_, m) = choice(|c| c.normal = Some(NormalLaw::Hertz))
+            .resolve()
+            .unwrap();
+        assert_eq!(m.normal, Normal::Hertz);
+        let e = choice(|c| {
+            c.normal = Some(NormalLaw::Hertz);
+            c.detach = Some(Detach::Force);
+        })
+        .resolve()
+        .unwrap_err();
+        assert!(matches!(e, ModelChoiceError::DetachWithoutJkr), "{e}");
+        let e = choice(|c| c.yield_ratio = Some(0.03))
+            .resolve()
+            .unwrap_err();
+        assert!(
+            matches!(e, ModelChoiceError::YieldWithoutThorntonNing),
+            "{e}"
+        );
+        let tn = |ratio, stress| {
+            choice(|c| {
+                c.normal = Some(NormalLaw::ThorntonNing);
+                c.yield_ratio = ratio;
+                c.yield_stress = stress;
+            })
+            .resolve()
+        };
+        for e in [tn(None, None), tn(Some(0.03), Some(1e9))] {
+            let e = e.unwrap_err();
+            assert!(matches!(e, ModelChoiceError::YieldLimit), "{e}");
+            assert!(e.to_string().contains("--yield-ratio"), "{e}");
+        }
+        let (_, m) = tn(Some(0.03), None).unwrap();
+        assert_eq!(
+            m.normal,
+            Normal::ThorntonNing {
+                variant: TnVariant::Textbook,
+                yield_limit: YieldLimit::Ratio(0.03)
+            }
+        );
+    }
+
+    #[test]
+    fn surface_energy_is_checked_for_range_and_for_the_model() {
+        let e = choice(|c| c.surface_energy = Some(20.0))
+            .resolve()
+            .unwrap_err();
+        assert!(matches!(e, ModelChoiceError::SurfaceEnergy { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("--surface-energy 20: out of range (valid: "),
+            "{e}"
+        );
+        // JKR needs adhesion, Hertz does not
+        let e = choice(|c| c.surface_energy = Some(0.0))
+            .resolve()
+            .unwrap_err();
+        assert!(
+            matches!(e, ModelChoiceError::MaterialForModel { .. }),
+            "{e}"
+        );
+        let (m, _) = choice(|c| {
+            c.surface_energy = Some(0.0);
+            c.normal = Some(NormalLaw::Hertz);
+        })
+        .resolve()
+        .unwrap();
+        assert_eq!(m.surface_energy, 0.0);
+    }
+
+    #[test]
+    fn damping_spec_parses_to_the_viscosity_of_the_pair() {
+        let m = Material::SILICA;
+        assert_eq!(parse_damping("none", &m).unwrap(), Damping::None);
+        let p = PairProperties::same(&m);
+        assert_eq!(
+            parse_damping("viscoelastic:1.25e-11", &m).unwrap(),
+            Damping::Viscoelastic {
+                eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, m.poisson_ratio)
+            }
+        );
+        let e = parse_damping("viscoelastic:abc", &m).unwrap_err();
+        assert!(matches!(e, ModelChoiceError::DampingNumber { .. }), "{e}");
+        assert!(std::error::Error::source(&e).is_some());
+        for bad in ["viscoelastic:-1", "viscoelastic:inf"] {
+            let e = parse_damping(bad, &m).unwrap_err();
+            assert!(
+                matches!(e, ModelChoiceError::DampingRange { .. }),
+                "{bad}: {e}"
+            );
+        }
+        let e = parse_damping("sticky", &m).unwrap_err();
+        assert!(matches!(e, ModelChoiceError::DampingSyntax { .. }), "{e}");
+        // the damping replaces the family's
+        let (_, w) = ModelChoice {
+            damping: Some("none".into()),
+            ..ModelChoice::family(Family::Wada)
+        }
+        .resolve()
+        .unwrap();
+        assert!(w.damping.is_none());
+    }
+
+    #[test]
+    fn jkr_closed_form_is_the_sticking_law_of_the_bare_family_only() {
+        let (material, model) = ModelChoice::family(Family::Jkr).resolve().unwrap();
+        let v_stick = theory::report(&material).displacement.v_stick;
+        let mut c = MonomerCollision::new(model, 2.0 * v_stick);
+        c.material = material;
+        let Some(ClosedForm::JkrSticking { detach, e, .. }) = closed_form(&c, Family::Jkr) else {
+            panic!("no JKR closed form");
+        };
+        assert_eq!(detach, Detach::Displacement);
+        // e = sqrt(1 - 1/4) at v = 2 v_stick
+        assert!((e - 0.75f64.sqrt()).abs() < 1e-15, "{e}");
+        c.velocity = 0.5 * v_stick;
+        assert!(matches!(
+            closed_form(&c, Family::Jkr),
+            Some(ClosedForm::JkrSticking { e: 0.0, .. })
+        ));
+        // off-axis, damped or with tangential slots: no closed form
+        let mut off = c;
+        off.impact_parameter = 1e-7;
+        assert_eq!(closed_form(&off, Family::Jkr), None);
+        let (_, wada) = ModelChoice {
+            damping: Some("none".into()),
+            ..ModelChoice::family(Family::Wada)
+        }
+        .resolve()
+        .unwrap();
+        assert_eq!(
+            closed_form(&MonomerCollision::new(wada, 1.0), Family::Wada),
+            None
+        );
+        let mut damped = c;
+        damped.model.damping = parse_damping("viscoelastic:1e-12", &material).unwrap();
+        assert_eq!(closed_form(&damped, Family::Jkr), None);
+    }
+
+    #[test]
+    fn thornton_ning_closed_form_only_for_the_undamped_head_on_textbook_law() {
+        let tn = |variant| {
+            let (material, model) = ModelChoice {
+                normal: Some(NormalLaw::ThorntonNing),
+                tn_variant: Some(variant),
+                yield_ratio: Some(0.03),
+                ..ModelChoice::family(Family::Jkr)
+            }
+            .resolve()
+            .unwrap();
+            let mut c = MonomerCollision::new(model, 0.5);
+            c.material = material;
+            c
+        };
+        let c = tn(TnVariant::Textbook);
+        let Some(ClosedForm::ThorntonNing {
+            variant,
+            yield_radius,
+            restitution: Some((vy, e)),
+            ..
+        }) = closed_form(&c, Family::Jkr)
+        else {
+            panic!("no Thornton-Ning closed form");
+        };
+        assert_eq!(variant, TnVariant::Textbook);
+        // a_y = ratio * r
+        assert!(
+            (yield_radius - 0.03 * c.material.radius).abs() < 1e-20,
+            "{yield_radius}"
+        );
+        assert_eq!(e, theory::tn_restitution(0.5, vy));
+        // elastic below the yield velocity
+        assert!(0.5 < vy && e == 1.0, "v_y = {vy}, e = {e}");
+        let Some(ClosedForm::ThorntonNing { restitution, .. }) =
+            closed_form(&tn(TnVariant::Liggghts), Family::Jkr)
+        else {
+            panic!("no Thornton-Ning parameters");
+        };
+        assert_eq!(restitution, None);
+    }
 }
