@@ -295,6 +295,47 @@ fn crosscheck_cli_table_json_and_exit_codes() {
     );
 }
 
+/// Progress lines of the library driver, collected by [`collect`].
+static PROGRESS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+fn collect(line: &str) {
+    PROGRESS.lock().unwrap().push(line.to_string());
+}
+
+/// The library driver of `dustmd crosscheck` prints nothing itself: progress lines go to the
+/// sink it is given, the table comes back as text (what the CLI prints).
+#[test]
+fn crosscheck_driver_returns_the_table_and_sends_progress_to_the_sink() {
+    use dustmd::harness::cases::command::{crosscheck, Source};
+    let r = crosscheck(
+        &cases_dir(),
+        Some("jkr_pulloff"),
+        Some(Source::Recorded),
+        None,
+        Some(collect),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.passed());
+    let text = r.text();
+    let last = format!("{} checks, 0 failed (recorded)\n", r.checks.len());
+    assert!(
+        text.contains("worst vs code") && text.contains("rel. diff") && text.ends_with(&last),
+        "{text}"
+    );
+    let lines = PROGRESS.lock().unwrap().clone();
+    assert_eq!(
+        lines.first().map(String::as_str),
+        Some("crosscheck: jkr_pulloff (engine vs recorded)"),
+        "{lines:?}"
+    );
+    assert!(
+        lines[1..]
+            .iter()
+            .any(|l| l.starts_with("jkr_pulloff: engine ")),
+        "{lines:?}"
+    );
+}
+
 #[test]
 fn refs_update_without_the_code_names_it_and_the_apt_get_line() {
     let tmp = tempfile::tempdir().unwrap();

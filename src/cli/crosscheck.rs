@@ -44,7 +44,14 @@ pub fn execute(args: CrosscheckArgs) -> anyhow::Result<ExitCode> {
         (_, true) => Some(Source::Recorded),
         _ => None,
     };
-    let r = crosscheck(&cases_dir, case.as_deref(), source, json.as_deref())?;
+    let r = crosscheck(
+        &cases_dir,
+        case.as_deref(),
+        source,
+        json.as_deref(),
+        Some(|line| eprintln!("{line}")),
+    )?;
+    print!("{}", r.text());
     Ok(if r.passed() {
         ExitCode::SUCCESS
     } else {

@@ -41,6 +41,8 @@ pub fn execute(args: RefsArgs) -> anyhow::Result<ExitCode> {
         &cases_dir,
         case.as_deref(),
         Some(std::path::Path::new("tests/fixtures/harness")),
+        Some(|line| eprintln!("{line}")),
+        &mut |r| print!("{}", r.text()),
     )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -322,14 +322,15 @@ pub fn engine_trace(scene: &Scene, print_every: u64, torques: bool) -> Result<En
 }
 
 /// How a case is checked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy)]
 pub struct CheckOptions {
     /// Compare the engine with the recorded outputs and the closed forms.
     pub engine: bool,
     /// Re-run the reference code and compare it with its recording.
     pub live: bool,
-    /// Progress lines on stderr.
-    pub progress: bool,
+    /// Where progress lines go (`case: what runs now`); `None`: nowhere. The library never
+    /// prints: the CLI passes a sink that writes to stderr.
+    pub progress: Option<fn(&str)>,
     /// Timeout of one reference-code run.
     pub timeout: Duration,
 }
@@ -339,7 +340,7 @@ impl Default for CheckOptions {
         CheckOptions {
             engine: true,
             live: false,
-            progress: false,
+            progress: None,
             timeout: Duration::from_secs(600),
         }
     }
@@ -607,10 +608,10 @@ pub struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// A progress line on stderr (when asked for).
+    /// A progress line to the sink of the options (if any).
     pub fn progress(&self, msg: impl AsRef<str>) {
-        if self.opts.progress {
-            eprintln!("{}: {}", self.case.name, msg.as_ref());
+        if let Some(sink) = self.opts.progress {
+            sink(&format!("{}: {}", self.case.name, msg.as_ref()));
         }
     }
 

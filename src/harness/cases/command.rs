@@ -1,5 +1,6 @@
 //! `dustmd crosscheck` and `dustmd refs update`: the command-line drivers of the reference
-//! cases (the CLI only parses flags and calls these).
+//! cases (the CLI only parses flags, calls these and prints what they return). Nothing here
+//! prints: progress lines go to a sink the caller passes, reports come back as data and text.
 
 use super::{check_case, select, update, Case, CheckOptions, UpdateReport};
 use crate::harness::compare::{self, Check, FileChange};
@@ -31,6 +32,49 @@ impl CrosscheckResult {
     pub fn passed(&self) -> bool {
         self.checks.iter().all(|c| c.pass)
     }
+
+    /// What `dustmd crosscheck` prints: the table of checks, the worst difference per case and
+    /// the count of failed checks with the source.
+    pub fn text(&self) -> String {
+        let failed = self.checks.iter().filter(|c| !c.pass).count();
+        format!(
+            "{}\n{}{} checks, {failed} failed ({})\n",
+            compare::table(&self.checks),
+            compare::summary_table(&compare::summarise(&self.checks)),
+            self.checks.len(),
+            self.source.name()
+        )
+    }
+}
+
+impl Source {
+    /// "live" or "recorded" (the `source` of the JSON checks).
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Live => "live",
+            Source::Recorded => "recorded",
+        }
+    }
+}
+
+impl UpdateReport {
+    /// What `dustmd refs update` prints for one case: the file count and each file's change.
+    pub fn text(&self) -> String {
+        let changed = self
+            .files
+            .iter()
+            .filter(|(_, c)| *c != FileChange::Unchanged)
+            .count();
+        let mut s = format!(
+            "{}: {} files, {changed} new/changed/removed\n",
+            self.case,
+            self.files.len()
+        );
+        for (p, c) in &self.files {
+            s.push_str(&format!("  {}: {}\n", p.display(), c.describe()));
+        }
+        s
+    }
 }
 
 /// The codes the cases need that are not installed.
@@ -45,14 +89,20 @@ pub fn missing_codes(cases: &[Case]) -> Vec<HarnessError> {
 }
 
 /// Run the cases under `cases_dir` (or the one named): `source` None = live when every code
-/// the cases need is installed, recorded otherwise (said on stderr). Prints the table and the
-/// per-case summary on stdout, progress on stderr; writes the checks as JSON to `json`.
+/// the cases need is installed, recorded otherwise (said to `progress`). Progress lines go to
+/// `progress`; writes the checks as JSON to `json`. [`CrosscheckResult::text`] is the table.
 pub fn crosscheck(
     cases_dir: &Path,
     case: Option<&str>,
     source: Option<Source>,
     json: Option<&Path>,
+    progress: Option<fn(&str)>,
 ) -> Result<CrosscheckResult> {
+    let say = |line: String| {
+        if let Some(sink) = progress {
+            sink(&line);
+        }
+    };
     let cases = select(cases_dir, case)?;
     let missing = missing_codes(&cases);
     let source = match source {
@@ -66,41 +116,31 @@ pub fn crosscheck(
         None if missing.is_empty() => Source::Live,
         None => {
             for e in &missing {
-                eprintln!("crosscheck: {e}; comparing with the recorded outputs only");
+                say(format!(
+                    "crosscheck: {e}; comparing with the recorded outputs only"
+                ));
             }
             Source::Recorded
         }
     };
     let mut checks = vec![];
     for c in &cases {
-        eprintln!(
+        say(format!(
             "crosscheck: {} ({})",
             c.name,
             match source {
                 Source::Live => "engine vs recorded, live code vs recorded",
                 Source::Recorded => "engine vs recorded",
             }
-        );
+        ));
         let opts = CheckOptions {
             engine: true,
             live: source == Source::Live,
-            progress: true,
+            progress,
             ..Default::default()
         };
         checks.extend(check_case(c, opts)?);
     }
-    print!("{}", compare::table(&checks));
-    println!();
-    print!("{}", compare::summary_table(&compare::summarise(&checks)));
-    let failed = checks.iter().filter(|c| !c.pass).count();
-    println!(
-        "{} checks, {failed} failed ({})",
-        checks.len(),
-        match source {
-            Source::Live => "live",
-            Source::Recorded => "recorded",
-        }
-    );
     if let Some(path) = json {
         #[derive(serde::Serialize)]
         struct Checks<'a> {
@@ -108,10 +148,7 @@ pub fn crosscheck(
             checks: &'a [Check],
         }
         let body = Checks {
-            source: match source {
-                Source::Live => "live",
-                Source::Recorded => "recorded",
-            },
+            source: source.name(),
             checks: &checks,
         };
         let text = crate::output::json_text(&body)
@@ -122,55 +159,47 @@ pub fn crosscheck(
 }
 
 /// `dustmd refs update`: regenerate decks and recorded outputs of the cases (or the one
-/// named), printing per file whether it changed. Updating every case also re-records the
-/// parser fixtures in `fixtures_dir` (when that directory exists).
+/// named), handing each case's report to `on_report` as soon as it is done (per file: whether
+/// it changed, [`UpdateReport::text`]). Updating every case also re-records the parser
+/// fixtures in `fixtures_dir` (when that directory exists). Progress lines go to `progress`.
 pub fn refs_update(
     cases_dir: &Path,
     case: Option<&str>,
     fixtures_dir: Option<&Path>,
+    progress: Option<fn(&str)>,
+    on_report: &mut dyn FnMut(&UpdateReport),
 ) -> Result<Vec<UpdateReport>> {
+    let say = |line: String| {
+        if let Some(sink) = progress {
+            sink(&line);
+        }
+    };
     let cases = select(cases_dir, case)?;
     if let Some(e) = missing_codes(&cases).into_iter().next() {
         return Err(e);
     }
     let mut reports = vec![];
     for c in &cases {
-        eprintln!("refs update: {}", c.name);
+        say(format!("refs update: {}", c.name));
         let r = update(
             c,
             CheckOptions {
-                progress: true,
+                progress,
                 ..Default::default()
             },
         )?;
-        print_report(&r);
+        on_report(&r);
         reports.push(r);
     }
     if case.is_none() {
         if let Some(dir) = fixtures_dir.filter(|d| d.is_dir()) {
-            eprintln!("refs update: parser fixtures in {}", dir.display());
+            say(format!("refs update: parser fixtures in {}", dir.display()));
             let r = update_parser_fixtures(dir, cases_dir)?;
-            print_report(&r);
+            on_report(&r);
             reports.push(r);
         }
     }
     Ok(reports)
-}
-
-fn print_report(r: &UpdateReport) {
-    let changed = r
-        .files
-        .iter()
-        .filter(|(_, c)| *c != FileChange::Unchanged)
-        .count();
-    println!(
-        "{}: {} files, {changed} new/changed/removed",
-        r.case,
-        r.files.len()
-    );
-    for (p, c) in &r.files {
-        println!("  {}: {}", p.display(), c.describe());
-    }
 }
 
 /// Re-record the parser fixtures (`headon_force.lammps.out`/`.log.lammps`,
@@ -231,4 +260,26 @@ pub fn update_parser_fixtures(dir: &Path, cases_dir: &Path) -> Result<UpdateRepo
         case: format!("parser fixtures ({})", dir.display()),
         files,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn update_report_text_lists_every_file_and_counts_the_changes() {
+        let r = UpdateReport {
+            case: "c".into(),
+            files: vec![
+                (PathBuf::from("a.out"), FileChange::Unchanged),
+                (PathBuf::from("b.out"), FileChange::New),
+                (PathBuf::from("c.out"), FileChange::Removed),
+            ],
+        };
+        assert_eq!(
+            r.text(),
+            "c: 3 files, 2 new/changed/removed\n  a.out: unchanged\n  b.out: new\n  \
+             c.out: removed (no longer produced)\n"
+        );
+    }
 }
