@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Interleaved timing comparison of two builds of examples/profile on the same machine:
+# Interleaved timing comparison of two builds of the profile probe (benches/probes/profile.rs,
+# target/release/examples/profile) on the same machine:
 # `benches/abtime.sh OLD NEW [ROUNDS] [STEPS] [CONFIGS...]`. Runs OLD and NEW alternately
 # ROUNDS times per configuration and prints the fastest wall-clock and thread-CPU time of each
 # and NEW/OLD. On a busy machine only these ratios (measured interleaved) mean anything; the CPU

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Compare two state files written by examples/profile: for each quantity the largest deviation
-relative to the largest magnitude of that quantity, and the energy channels one by one.
+"""Compare two state files written by the profile probe (benches/probes/profile.rs): for each
+quantity the largest deviation relative to the largest magnitude of that quantity, and the energy
+channels one by one.
 Usage: compare_state.py A B"""
 import sys
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts of the benchmark configurations (callgrind), per
 # contact-step: `benches/icount.sh [STEPS] [CONFIGS...]` (default 200 steps, all 10 rows of
-# `dustmd bench`). Needs valgrind; builds examples/profile in release mode first.
+# `dustmd bench`). Needs valgrind; builds the profile probe (benches/probes/profile.rs, target/release/examples/profile)
+# in release mode first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-200}

@@ -2,8 +2,11 @@
 //! neighbour rebuild): a counting global allocator over 1e4 steps of an aggregate, for every
 //! model row of `dustmd bench` (Wada and LAMMPS families), serial and in a 2-thread pool.
 
+mod common;
+
+use common::elastic_ball;
 use dustmd::engine::simulation::{RunOptions, Simulation};
-use dustmd::experiment::bench::{effect_configs, elastic_ball};
+use dustmd::experiment::bench::effect_configs;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

@@ -5,15 +5,16 @@
 
 mod common;
 
+use common::elastic_ball;
 use dustmd::engine::simulation::{RunOptions, Simulation};
-use dustmd::experiment::bench::{effect_configs, elastic_ball};
+use dustmd::experiment::bench::effect_configs;
 
 fn setup(parallel: bool) -> Simulation {
     let (name, model) = effect_configs()[4];
     assert!(name.contains("twisting (wada)"));
     let mut sys = elastic_ball(&model, 1.1e-5);
     // stir the ball hard enough for readjustment events, breaks and new contacts
-    dustmd::experiment::bench::stir(&mut sys, 99);
+    common::stir(&mut sys, 99);
     Simulation::new(
         sys,
         RunOptions {

@@ -5,14 +5,15 @@
 
 mod common;
 
+use common::elastic_ball;
 use dustmd::engine::forces::KernelChoice;
 use dustmd::engine::simulation::{RunOptions, Simulation};
-use dustmd::experiment::bench::{effect_configs, elastic_ball};
+use dustmd::experiment::bench::effect_configs;
 
 fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
     let (_, model) = effect_configs()[config];
     let mut sys = elastic_ball(&model, 6e-6);
-    dustmd::experiment::bench::stir(&mut sys, 7);
+    common::stir(&mut sys, 7);
     let mut sim = Simulation::new(
         sys,
         RunOptions {

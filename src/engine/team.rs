@@ -2,7 +2,7 @@
 //! force pass.
 //!
 //! rayon's workers go to sleep during the serial part of a time step (integration, neighbour
-//! check) and take 90–200 µs to wake for the next force pass (benches/NOTES.md, change 13): a
+//! check) and take 90–200 µs to wake for the next force pass (docs/performance/NOTES.md, change 13): a
 //! third of a step at N ≈ 2000. The team's workers instead spin (yielding the core to any other
 //! runnable thread) for up to [`SPIN_FOR`] after a job, so the job of the next step starts within
 //! microseconds; after that they park, so an idle team costs nothing. Results do not depend on

@@ -745,7 +745,8 @@ mod tests {
     /// The grid search gives exactly the all-pairs minimum, near (grid path) and far (fallback).
     #[test]
     fn min_gap_equals_the_all_pairs_minimum() {
-        let mut rnd = crate::experiment::bench::centred_uniform(3);
+        let mut rng = crate::aggregate::SeededRng::new(3);
+        let mut rnd = move || rng.uniform() - 0.5;
         let r = 6e-7;
         let cloud = |rnd: &mut dyn FnMut() -> f64| -> Vec<Vector3<f64>> {
             (0..300)

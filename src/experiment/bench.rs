@@ -4,6 +4,7 @@
 //! Timings on shared machines are noisy: each configuration is measured in interleaved rounds
 //! and the fastest round is kept; only ratios measured in one run are meaningful.
 
+use crate::aggregate;
 use crate::contact::{ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting};
 use crate::engine::forces::KernelChoice;
 use crate::engine::simulation::{RunOptions, Simulation};
@@ -14,68 +15,30 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
 
-/// Sites of a close-packed (hcp) lattice with spacing `a` inside a sphere of radius `rc` (m).
-pub fn hcp_ball(a: f64, rc: f64) -> Vec<Vector3<f64>> {
-    let n = (rc / a).ceil() as i64 + 2;
-    let h = a * (2.0f64 / 3.0).sqrt();
-    let s3 = 3f64.sqrt();
-    let mut out = vec![];
-    for k in -n..=n {
-        let (sx, sy) = if k.rem_euclid(2) == 0 {
-            (0.0, 0.0)
-        } else {
-            (0.5 * a, a * s3 / 6.0)
-        };
-        for j in -2 * n..=2 * n {
-            for i in -2 * n..=2 * n {
-                let x = (i as f64 + 0.5 * j.rem_euclid(2) as f64) * a + sx;
-                let y = j as f64 * a * s3 / 2.0 + sy;
-                let z = k as f64 * h;
-                if x * x + y * y + z * z <= rc * rc {
-                    out.push(Vector3::new(x, y, z));
-                }
-            }
-        }
-    }
-    out
-}
+/// Seed of the benchmark ball (its lattice draws and its velocities).
+const BALL_SEED: u64 = 12345;
 
-/// A deterministic stream of uniform variates in [−0.5, 0.5) (a 64-bit LCG, the top 53 bits):
-/// cheap, reproducible noise for benchmark and test scenes (not for physics sampling, which
-/// uses ChaCha20 in `aggregate`).
-pub fn centred_uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
-}
-
-/// Stir a system hard: a shear flow v_x = 2e4 s⁻¹ · y plus uniform noise of ±0.25 m/s per
-/// component and random spins of ±1e7 rad/s per component (stream `seed`): contacts break and
-/// form, Wada pointers readjust, LAMMPS springs reach their caps. For tests and profiles of the
-/// event paths.
-pub fn stir(sys: &mut System, seed: u64) {
-    let mut rnd = centred_uniform(seed);
-    let p = &mut sys.particles;
-    for k in 0..p.len() {
-        let x = p.position[k];
-        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
-        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
-    }
-}
-
-/// A compact silica ball (hcp at equilibrium spacing) with small deterministic velocities,
-/// so that contacts stay elastic during a benchmark.
-pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> System {
+/// A compact silica ball for the benchmarks: the full hcp lattice of the library's generator
+/// ([`aggregate::generate`], spacing 2r − δ0, so every contact starts at the JKR equilibrium),
+/// every monomer whose centre lies within `ball_radius` (m) of the central site, centred on its
+/// centre of mass, with small seeded velocities (±1e-3 m/s and ±10 rad/s per component) so that
+/// contacts stay elastic during a benchmark.
+pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> Result<System> {
     let m = Material::SILICA;
-    let p = PairProperties::same(&m);
-    let jkr = crate::contact::Jkr::new(p.surface_energy, p.reduced_radius, p.effective_modulus);
-    let sites = hcp_ball(2.0 * m.radius - jkr.equilibrium_overlap, ball_radius);
-    let mut rnd = centred_uniform(12345);
-    let specs: Vec<ParticleSpec> = sites
+    let ball = aggregate::generate(&aggregate::Spec {
+        kind: aggregate::Kind::Lattice {
+            packing: aggregate::Packing::Hcp,
+            filling: None,
+        },
+        // the generator keeps the centres within D/2 − r
+        size: aggregate::Size::Diameter(2.0 * (ball_radius + m.radius)),
+        seed: BALL_SEED,
+        geometry: aggregate::Geometry::equilibrium(&m),
+    })?;
+    let mut rng = aggregate::SeededRng::new(BALL_SEED);
+    let mut rnd = || rng.uniform() - 0.5;
+    let specs: Vec<ParticleSpec> = ball
+        .positions
         .iter()
         .map(|x| ParticleSpec {
             position: *x,
@@ -87,7 +50,7 @@ pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> System {
             prescribed: false,
         })
         .collect();
-    System::new(
+    Ok(System::new(
         vec![m],
         vec![ParticleType {
             radius: m.radius,
@@ -95,7 +58,7 @@ pub fn elastic_ball(model: &ContactModel, ball_radius: f64) -> System {
         }],
         *model,
         &specs,
-    )
+    ))
 }
 
 /// One row of the per-effect cost table.
@@ -171,7 +134,7 @@ pub fn effect_costs(
     for (_, model) in &configs {
         for kernel in [KernelChoice::Specialized, KernelChoice::Generic] {
             let mut sim = Simulation::new(
-                elastic_ball(model, ball_radius),
+                elastic_ball(model, ball_radius)?,
                 RunOptions {
                     dt: 5e-11,
                     skin: None,
@@ -356,7 +319,7 @@ pub fn memory_reports(ball_radius: f64) -> Result<Vec<(String, MemoryReport)>> {
     for &row in &[4usize, 9] {
         let model = configs[row].1;
         let mut sim = Simulation::new(
-            elastic_ball(&model, ball_radius),
+            elastic_ball(&model, ball_radius)?,
             RunOptions {
                 dt: 5e-11,
                 skin: None,
@@ -434,7 +397,7 @@ pub fn scaling(
         let mut sims = vec![];
         for parallel in [false, true] {
             sims.push(Simulation::new(
-                elastic_ball(&model, ball_radius_for(n)),
+                elastic_ball(&model, ball_radius_for(n))?,
                 RunOptions {
                     dt: 5e-11,
                     skin: None,
@@ -681,4 +644,54 @@ pub fn bam2_table(r: &Bam2Bench) -> String {
         "ns per contact-step", r.ns_per_contact_step,
         "neighbour builds per round", r.neighbor_builds,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The benchmark ball is the library generator's full hcp lattice (no site left out, so no
+    /// draw of the generator matters), centred, every lattice contact at the JKR equilibrium.
+    #[test]
+    fn benchmark_ball_is_the_full_lattice_of_the_generator() {
+        let m = Material::SILICA;
+        let (radius, model) = (3e-6, effect_configs()[0].1);
+        let ball = elastic_ball(&model, radius).unwrap();
+        let g = aggregate::Geometry::equilibrium(&m);
+        let other_seed = aggregate::generate(&aggregate::Spec {
+            kind: aggregate::Kind::Lattice {
+                packing: aggregate::Packing::Hcp,
+                filling: None,
+            },
+            size: aggregate::Size::Diameter(2.0 * (radius + m.radius)),
+            seed: BALL_SEED + 1,
+            geometry: g,
+        })
+        .unwrap();
+        assert_eq!(ball.particles.position, other_seed.positions);
+        let n = ball.particles.len();
+        let com = ball.particles.position.iter().sum::<Vector3<f64>>() / n as f64;
+        assert!(com.norm() < 1e-12 * radius, "centre of mass at {com}");
+        // no pair closer than d = 2r − δ0, and the lattice neighbours exactly at d: every
+        // contact starts at δ0, and a connected ball of n monomers has at least n − 1
+        let d = g.contact_distance;
+        let p = &ball.particles.position;
+        let mut at_equilibrium = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                let s = (p[i] - p[j]).norm();
+                assert!(
+                    s > d * (1.0 - 1e-12),
+                    "pair {i}, {j} closer than d: {s:e} m"
+                );
+                if s < d * (1.0 + 1e-12) {
+                    at_equilibrium += 1;
+                }
+            }
+        }
+        assert!(
+            at_equilibrium >= n - 1,
+            "{at_equilibrium} contacts for {n} monomers"
+        );
+    }
 }

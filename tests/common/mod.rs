@@ -161,3 +161,68 @@ pub fn lattice(n: usize, seed: u64) -> dustmd::aggregate::Aggregate {
     })
     .unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// A deterministic stream of uniform variates in [−0.5, 0.5) (a 64-bit LCG, the top 53 bits):
+/// cheap, reproducible noise for test scenes (not for physics sampling, which uses ChaCha20 in
+/// `dustmd::aggregate`).
+pub fn centred_uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+/// A compact silica ball ([`hcp_ball`] at the JKR equilibrium spacing 2r − δ0, centres within
+/// `ball_radius` in m) with small deterministic velocities (±1e-3 m/s, ±10 rad/s per
+/// component), so that contacts stay elastic unless [`stir`]red.
+pub fn elastic_ball(
+    model: &dustmd::contact::ContactModel,
+    ball_radius: f64,
+) -> dustmd::engine::system::System {
+    use dustmd::engine::system::{ParticleSpec, ParticleType, System};
+    use dustmd::material::{Material, PairProperties};
+    use nalgebra::{UnitQuaternion, Vector3};
+    let m = Material::SILICA;
+    let p = PairProperties::same(&m);
+    let jkr = dustmd::contact::Jkr::new(p.surface_energy, p.reduced_radius, p.effective_modulus);
+    let sites = hcp_ball(2.0 * m.radius - jkr.equilibrium_overlap, ball_radius);
+    let mut rnd = centred_uniform(12345);
+    let specs: Vec<ParticleSpec> = sites
+        .iter()
+        .map(|x| ParticleSpec {
+            position: Vector3::new(x[0], x[1], x[2]),
+            velocity: Vector3::new(rnd(), rnd(), rnd()) * 2e-3,
+            omega: Vector3::new(rnd(), rnd(), rnd()) * 20.0,
+            orientation: UnitQuaternion::identity(),
+            kind: 0,
+            body: 0,
+            prescribed: false,
+        })
+        .collect();
+    System::new(
+        vec![m],
+        vec![ParticleType {
+            radius: m.radius,
+            material: 0,
+        }],
+        *model,
+        &specs,
+    )
+}
+
+/// Stir a system hard: a shear flow v_x = 2e4 s⁻¹ · y plus uniform noise of ±0.25 m/s per
+/// component and random spins of ±1e7 rad/s per component (stream `seed`): contacts break and
+/// form, Wada pointers readjust, LAMMPS springs reach their caps.
+pub fn stir(sys: &mut dustmd::engine::system::System, seed: u64) {
+    use nalgebra::Vector3;
+    let mut rnd = centred_uniform(seed);
+    let p = &mut sys.particles;
+    for k in 0..p.len() {
+        let x = p.position[k];
+        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
+        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
+    }
+}

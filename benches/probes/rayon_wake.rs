@@ -1,4 +1,4 @@
-//! Wake-up latency of a rayon 2-thread pool on this machine (benches/NOTES.md, change 13):
+//! Wake-up latency of a rayon 2-thread pool on this machine (docs/performance/NOTES.md, change 13):
 //! `target/release/examples/rayon_wake [GAP_US] [JOBS]`. Per iteration GAP_US µs of serial
 //! spinning, then 600 µs of spinning split into JOBS parallel jobs; prints the time per
 //! iteration against the ideal (GAP + 300 µs) and the fraction of jobs the second worker ran.

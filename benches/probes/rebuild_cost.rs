@@ -11,7 +11,7 @@ fn main() {
         .map_or(10000, |s| s.parse().unwrap());
     let model = effect_configs()[4].1;
     let mut sim = Simulation::new(
-        elastic_ball(&model, ball_radius_for(n)),
+        elastic_ball(&model, ball_radius_for(n)).expect("benchmark ball"),
         RunOptions {
             dt: 5e-11,
             skin: None,

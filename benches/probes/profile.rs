@@ -40,6 +40,21 @@ fn thread_cpu_seconds() -> f64 {
     ts.sec as f64 + 1e-9 * ts.nsec as f64
 }
 
+/// Stir a system hard: a shear flow v_x = 2e4 s⁻¹ · y plus uniform noise of ±0.25 m/s per
+/// component and random spins of ±1e7 rad/s per component (seeded stream): contacts break and
+/// form, Wada pointers readjust, LAMMPS springs reach their caps.
+fn stir_ball(sys: &mut dustmd::engine::system::System, seed: u64) {
+    use nalgebra::Vector3;
+    let mut rng = dustmd::aggregate::SeededRng::new(seed);
+    let mut rnd = || rng.uniform() - 0.5;
+    let p = &mut sys.particles;
+    for k in 0..p.len() {
+        let x = p.position[k];
+        p.velocity[k] = Vector3::new(2e4 * x.y, 0.0, 0.0) + Vector3::new(rnd(), rnd(), rnd()) * 0.5;
+        p.omega[k] = Vector3::new(rnd(), rnd(), rnd()) * 2e7;
+    }
+}
+
 #[inline(never)]
 fn measured_steps(sim: &mut Simulation, steps: u64) {
     for _ in 0..steps {
@@ -56,7 +71,7 @@ fn main() {
         .map_or(5e-6, |s| s.parse().expect("ball radius"));
     let configs = effect_configs();
     let (name, model) = configs[config];
-    let mut sys = elastic_ball(&model, radius);
+    let mut sys = elastic_ball(&model, radius).expect("benchmark ball");
     if std::env::var_os("DUSTMD_PERTURB").is_some() {
         // one ulp on one coordinate: the scale of round-off, to compare a change against
         let p = &mut sys.particles.position;
@@ -67,9 +82,9 @@ fn main() {
     }
     let stir = std::env::var_os("DUSTMD_STIR").is_some();
     if stir {
-        // as tests/threads.rs: a shear flow plus noise and random spins (breaks, new contacts,
-        // readjustments), and a thin skin below (many neighbour rebuilds)
-        dustmd::experiment::bench::stir(&mut sys, 99);
+        // a shear flow plus noise and random spins (breaks, new contacts, readjustments), and a
+        // thin skin below (many neighbour rebuilds)
+        stir_ball(&mut sys, 99);
     }
     let mut sim = Simulation::new(
         sys,
