@@ -3,7 +3,6 @@
 use anyhow::bail;
 use clap::Subcommand;
 use dustmd::output;
-use dustmd::theory;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,7 +16,6 @@ pub struct FitArgs {
 pub fn execute(args: FitArgs) -> anyhow::Result<ExitCode> {
     let FitArgs { model } = args;
     use dustmd::experiment::fit;
-    use dustmd::output::svg::{Plot, Series, Style, COLORS};
     match model {
         FitCommand::ThorntonNing { data, out, json } => {
             let pts = fit::read_points(&data)?;
@@ -27,50 +25,7 @@ pub fn execute(args: FitArgs) -> anyhow::Result<ExitCode> {
                     data.display()
                 );
             };
-            let vmin = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
-            let vmax = pts.iter().map(|p| p.0).fold(0.0, f64::max);
-            let (lo, hi) = (vmin.min(f.v_y) * 0.8, vmax * 1.25);
-            let grid = |g: &dyn Fn(f64) -> f64| -> Vec<(f64, f64, f64)> {
-                (0..=60)
-                    .map(|k| {
-                        let v = lo * (hi / lo).powf(k as f64 / 60.0);
-                        (v, g(v), 0.0)
-                    })
-                    .collect()
-            };
-            let plot = Plot {
-                title: format!(
-                    "Thornton–Ning fit: v_y = {:.4} ± {:.4} m/s",
-                    f.v_y, f.v_y_err
-                ),
-                x_label: "impact speed v (m/s)".into(),
-                y_label: "e".into(),
-                x_log: true,
-                y_log: true,
-                series: vec![
-                    Series {
-                        name: "data".into(),
-                        points: pts.iter().map(|&(v, e, s)| (v, e, 2.0 * s)).collect(),
-                        style: Style::Points,
-                        color: COLORS[0],
-                    },
-                    Series {
-                        name: "Thornton–Ning".into(),
-                        points: grid(&|v| theory::tn_restitution(v, f.v_y)),
-                        style: Style::Line,
-                        color: COLORS[1],
-                    },
-                    Series {
-                        name: "1.185 (v/v_y)^-1/4".into(),
-                        points: grid(&|v| theory::tn_restitution_asymptote(v, f.v_y))
-                            .into_iter()
-                            .filter(|p| p.0 > f.v_y)
-                            .collect(),
-                        style: Style::Dashed,
-                        color: COLORS[2],
-                    },
-                ],
-            };
+            let plot = fit::thornton_ning_plot(&pts, &f);
             let svg = out.join("tn_fit.svg");
             output::write_atomic(&svg, plot.to_svg().as_bytes())?;
             if json {

@@ -215,6 +215,60 @@ pub fn thornton_ning(points: &[(f64, f64, f64)]) -> Option<ThorntonNingFit> {
     })
 }
 
+/// The plot of `dustmd fit thornton-ning`: the data with 2σ error bars, the fitted textbook
+/// e(v) and its high-speed asymptote 1.185 (v/v_y)^(−1/4) (above v_y), on log axes over
+/// [0.8 min(v_min, v_y), 1.25 v_max].
+pub fn thornton_ning_plot(
+    pts: &[(f64, f64, f64)],
+    f: &ThorntonNingFit,
+) -> crate::output::svg::Plot {
+    use crate::output::svg::{Plot, Series, Style, COLORS};
+    let vmin = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let vmax = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+    let (lo, hi) = (vmin.min(f.v_y) * 0.8, vmax * 1.25);
+    let grid = |g: &dyn Fn(f64) -> f64| -> Vec<(f64, f64, f64)> {
+        (0..=60)
+            .map(|k| {
+                let v = lo * (hi / lo).powf(k as f64 / 60.0);
+                (v, g(v), 0.0)
+            })
+            .collect()
+    };
+    Plot {
+        title: format!(
+            "Thornton–Ning fit: v_y = {:.4} ± {:.4} m/s",
+            f.v_y, f.v_y_err
+        ),
+        x_label: "impact speed v (m/s)".into(),
+        y_label: "e".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            Series {
+                name: "data".into(),
+                points: pts.iter().map(|&(v, e, s)| (v, e, 2.0 * s)).collect(),
+                style: Style::Points,
+                color: COLORS[0],
+            },
+            Series {
+                name: "Thornton–Ning".into(),
+                points: grid(&|v| crate::theory::tn_restitution(v, f.v_y)),
+                style: Style::Line,
+                color: COLORS[1],
+            },
+            Series {
+                name: "1.185 (v/v_y)^-1/4".into(),
+                points: grid(&|v| crate::theory::tn_restitution_asymptote(v, f.v_y))
+                    .into_iter()
+                    .filter(|p| p.0 > f.v_y)
+                    .collect(),
+                style: Style::Dashed,
+                color: COLORS[2],
+            },
+        ],
+    }
+}
+
 /// Read (v, e[, σ]) from a CSV with a header naming `v`/`velocity` and a restitution column:
 /// `e_v`/`e_v_mean` when present (σ from `sigma`/`e_v_err`, or `e_v_err2` halved), otherwise
 /// `e`/`e_mean` (σ from `sigma`/`e_err`/`e_err2`); the sweep's summary.csv gives e_v.
@@ -299,5 +353,45 @@ mod tn_tests {
             .collect();
         let g = thornton_ning(&exact).unwrap();
         assert!((g.v_y / vy - 1.0).abs() < 1e-6, "{g:?}");
+    }
+
+    #[test]
+    fn plot_shows_data_fit_and_asymptote_above_the_yield_velocity() {
+        let vy = 0.72;
+        let pts: Vec<(f64, f64, f64)> = [1.0, 2.0, 5.0]
+            .iter()
+            .map(|&v| (v, crate::theory::tn_restitution(v, vy), 0.01))
+            .collect();
+        let f = thornton_ning(&pts).unwrap();
+        let p = thornton_ning_plot(&pts, &f);
+        assert!(
+            p.x_log && p.y_log && p.title.contains("v_y = "),
+            "{}",
+            p.title
+        );
+        let [data, model, asymptote] = &p.series[..] else {
+            panic!("{} series", p.series.len());
+        };
+        // the data with 2σ error bars
+        assert_eq!(
+            data.points,
+            vec![
+                (1.0, pts[0].1, 0.02),
+                (2.0, pts[1].1, 0.02),
+                (5.0, pts[2].1, 0.02)
+            ]
+        );
+        // the fitted law over [0.8 min(v_min, v_y), 1.25 v_max]
+        let (lo, hi) = (0.8 * f.v_y.min(1.0), 1.25 * 5.0);
+        assert_eq!(model.points.len(), 61);
+        assert!(
+            (model.points[0].0 / lo - 1.0).abs() < 1e-12
+                && (model.points[60].0 / hi - 1.0).abs() < 1e-12
+        );
+        for &(v, e, _) in &model.points {
+            assert_eq!(e, crate::theory::tn_restitution(v, f.v_y));
+        }
+        assert!(!asymptote.points.is_empty());
+        assert!(asymptote.points.iter().all(|p| p.0 > f.v_y));
     }
 }
