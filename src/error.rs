@@ -10,13 +10,15 @@ pub enum Error {
     #[error("{file}: {message}")]
     SceneParse { file: PathBuf, message: String },
 
-    /// A scene value is outside its valid range.
-    #[error("{file}: key `{key}`: {message} (valid: {valid})")]
+    /// A scene value is outside its valid range. `at` is the line and column (1-based) of the
+    /// key in the file, when known.
+    #[error("{file}{}: key `{key}`: {message} (valid: {valid})", line_col(at))]
     SceneValue {
         file: PathBuf,
         key: String,
         message: String,
         valid: String,
+        at: Option<(usize, usize)>,
     },
 
     /// A parameter passed programmatically (CLI flag, experiment spec) is invalid.
@@ -77,7 +79,39 @@ pub enum Error {
 /// Convenience alias.
 pub type Result<T> = std::result::Result<T, Error>;
 
+fn line_col(at: &Option<(usize, usize)>) -> String {
+    match at {
+        Some((line, col)) => format!(":{line}:{col}"),
+        None => String::new(),
+    }
+}
+
 impl Error {
+    /// A [`Error::SceneValue`] of `text_file` without a position gets the line and column of
+    /// its key path in `text` (that file's TOML), the deepest part of the path that exists
+    /// there; other errors pass through.
+    pub fn located(self, text: &str, text_file: &std::path::Path) -> Self {
+        match self {
+            Error::SceneValue {
+                file,
+                key,
+                message,
+                valid,
+                at: None,
+            } if file == text_file => {
+                let at = crate::scene::locate(text, &key);
+                Error::SceneValue {
+                    file,
+                    key,
+                    message,
+                    valid,
+                    at,
+                }
+            }
+            other => other,
+        }
+    }
+
     /// Build an `Io` error for a path.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {

@@ -192,3 +192,26 @@ fn constant_damping_with_a_large_dt_is_refused_with_the_damped_limit() {
         &["exceeds the stable limit 9.4156e-16 s", "damping ratio"],
     );
 }
+
+#[test]
+fn value_errors_point_at_the_line_and_column_of_the_key() {
+    // the key of a table entry, an element of an array, an inline-table field
+    assert!(err("bad_vector.toml").contains("bad_vector.toml:3:13: key `bodies[0].monomers[0]`"));
+    assert!(err("bad_detach.toml").contains("bad_detach.toml:3:26: key `model.normal.detach`"));
+    assert!(err("endless_duration.toml").contains("endless_duration.toml:11:1: key `run.duration`"));
+    // sweep and accuracy specs share the input layer
+    let sweep = "version = 1\npreset = \"seizinger_silicate\"\n[aggregate]\ngenerator = \"lattice\"\nmonomers = 200\nfilling = 0.55\n[collision]\norientations = 1\nvelocities = [0.1, -2.0]\n";
+    let e = dustmd::experiment::sweep::SweepSpec::from_str(sweep, std::path::Path::new("s.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("s.toml:9:20: key `collision.velocities[1]`"),
+        "{e}"
+    );
+    // locate: the deepest existing part of a path; None for an absent first key
+    let text = "a = 1\n[run]\n  dt = 2e-12\n[[bodies]]\nv = [1, 2]\n[[bodies]]\nv = [3, 4]\n";
+    assert_eq!(dustmd::scene::locate(text, "run.dt"), Some((3, 3)));
+    assert_eq!(dustmd::scene::locate(text, "run.missing"), Some((2, 2)));
+    assert_eq!(dustmd::scene::locate(text, "bodies[1].v[1]"), Some((7, 9)));
+    assert_eq!(dustmd::scene::locate(text, "nothing"), None);
+}

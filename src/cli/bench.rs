@@ -74,11 +74,9 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     if vs_lammps {
-        let r = dustmd::harness::bench::vs_lammps(
-            vs_lammps_steps,
-            rounds.clamp(1, 5),
-            &mut |l| eprintln!("{l}"),
-        )?;
+        let r = dustmd::harness::bench::vs_lammps(vs_lammps_steps, rounds.clamp(1, 5), &mut |l| {
+            eprintln!("{l}")
+        })?;
         print!("{}", dustmd::harness::bench::table(&r));
         if let Some(f) = &json {
             output::write_json(f, &r)?;

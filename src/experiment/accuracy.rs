@@ -241,11 +241,13 @@ fn in_section(e: Error, section: &str) -> Error {
             key,
             message,
             valid,
+            at,
         } => Error::SceneValue {
             file,
             key: join(section, &key),
             message,
             valid,
+            at,
         },
         other => other,
     }
@@ -513,6 +515,10 @@ impl AccuracySpec {
 
     /// Parse and validate spec text; `file` names it in messages.
     pub fn from_str(text: &str, file: &Path) -> Result<AccuracySpec> {
+        Self::parse_text(text, file).map_err(|e| e.located(text, file))
+    }
+
+    fn parse_text(text: &str, file: &Path) -> Result<AccuracySpec> {
         let doc: Table = crate::scene::parse_toml(text, file)?;
         let c = Ctx { file };
         c.known("", &doc, &["version", "pair", "aggregate"])?;

@@ -208,6 +208,10 @@ impl SweepSpec {
 
     /// Parse and validate spec text.
     pub fn from_str(text: &str, file: &Path) -> Result<SweepSpec> {
+        Self::parse_text(text, file).map_err(|e| e.located(text, file))
+    }
+
+    fn parse_text(text: &str, file: &Path) -> Result<SweepSpec> {
         let doc: Table = crate::scene::parse_toml(text, file)?;
         let c = Ctx { file };
         c.known(

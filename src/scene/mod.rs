@@ -31,6 +31,7 @@ mod input;
 mod model;
 mod run;
 
+pub use input::locate;
 pub(crate) use input::{join, parse_toml, Ctx};
 pub use model::material_and_model_of;
 pub use run::MAX_STEPS;
@@ -137,6 +138,10 @@ impl Scene {
     /// Parse and validate scene text; `file` names it in messages (and relative
     /// `lammps_data` paths are relative to its directory).
     pub fn from_str(text: &str, file: &Path) -> Result<Scene> {
+        Self::parse_text(text, file).map_err(|e| e.located(text, file))
+    }
+
+    fn parse_text(text: &str, file: &Path) -> Result<Scene> {
         let doc: Table = parse_toml(text, file)?;
         let c = Ctx { file };
         c.known(
