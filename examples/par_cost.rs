@@ -9,7 +9,7 @@
 //! rounds over the serial ones (the parallel path's extra work), and 2 threads / ceiling.
 //! With `only2`, only ROUNDS × STEPS parallel steps (for `perf record`).
 
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::bench_lammps::scene;
 use std::time::Instant;
 
@@ -40,7 +40,8 @@ fn sim(parallel: bool) -> Simulation {
         RunOptions {
             dt: 5e-11,
             skin: Some(1e-7),
-            parallel,
+            backend: Backend::from_parallel(parallel),
+            kernel: KernelChoice::Specialized,
         },
     )
     .expect("simulation")

@@ -16,7 +16,8 @@
 //! (`KernelChoice::Unbooked`). With `DUSTMD_PERTURB` set, one coordinate of the initial state is moved by one ulp: the spread
 //! of such a run is what round-off alone does to this (chaotic) many-body system.
 
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::channel::Channel;
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 
 /// CPU time of this thread (s): less disturbed than wall-clock time by other processes on a
@@ -76,13 +77,19 @@ fn main() {
         RunOptions {
             dt: 5e-11,
             skin: if stir { Some(2e-9) } else { None },
-            parallel: std::env::var_os("DUSTMD_PARALLEL").is_some(),
+            backend: if std::env::var_os("DUSTMD_PARALLEL").is_some() {
+                Backend::Team
+            } else {
+                Backend::Serial
+            },
+            kernel: if std::env::var_os("DUSTMD_UNBOOKED").is_some() {
+                KernelChoice::Unbooked
+            } else {
+                KernelChoice::Specialized
+            },
         },
     )
     .expect("scene");
-    if std::env::var_os("DUSTMD_UNBOOKED").is_some() {
-        sim.kernel = dustmd::engine::forces::KernelChoice::Unbooked;
-    }
     for _ in 0..20 {
         sim.step().expect("warm-up step");
     }
@@ -112,13 +119,13 @@ fn main() {
             e.kinetic_rotation,
             e.stored_normal,
             e.stored_springs,
-            d.hysteresis,
-            d.damping,
-            d.sliding,
-            d.rolling,
-            d.twisting,
-            d.stiffness_change,
-            d.cap,
+            d[Channel::Hysteresis],
+            d[Channel::Damping],
+            d[Channel::Sliding],
+            d[Channel::Rolling],
+            d[Channel::Twisting],
+            d[Channel::StiffnessChange],
+            0.0, // the legacy always-zero `cap` channel (dustmd::channel)
             sim.last.max_overlap
         )
         .unwrap();

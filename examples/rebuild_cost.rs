@@ -3,7 +3,7 @@
 //! `target/release/examples/rebuild_cost N`. The rebuild here finds the same pairs as before
 //! (positions barely moved), the common case of a displacement-triggered rebuild.
 
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::bench::{ball_radius_for, effect_configs, elastic_ball};
 fn main() {
     let n: usize = std::env::args()
@@ -15,7 +15,8 @@ fn main() {
         RunOptions {
             dt: 5e-11,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();

@@ -67,7 +67,7 @@ pub enum Error {
 
     /// A checkpoint of `dustmd run` cannot be read, written or continued from.
     #[error(transparent)]
-    Checkpoint(#[from] crate::engine::checkpoint::CheckpointError),
+    Checkpoint(#[from] CheckpointError),
 
     /// Any other failure of an output writer.
     #[error("{path}: {message}")]
@@ -94,4 +94,44 @@ impl Error {
             valid: valid.into(),
         }
     }
+}
+
+/// Errors of reading, checking and writing checkpoints of `dustmd run`
+/// ([`crate::experiment::run::checkpoint`]); each names the file.
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    /// The file could not be read or written.
+    #[error("checkpoint {path}: {error}")]
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    /// The file is not a readable checkpoint of this format version (truncated, corrupt,
+    /// another version, another dustmd version, inconsistent content).
+    #[error("checkpoint {path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+    /// The checkpoint was written for another scene.
+    #[error(
+        "checkpoint {path} was written for the scene {}, not for {}: they differ in {} \
+         (checkpoint: {}; {}: {}); restart with the scene the checkpoint was written for",
+        .detail.written_for, .detail.scene, .detail.what, .detail.checkpoint, .detail.scene, .detail.current
+    )]
+    SceneMismatch {
+        path: PathBuf,
+        detail: Box<Mismatch>,
+    },
+}
+
+/// What differs between a checkpoint and the scene of a restart.
+#[derive(Debug)]
+pub struct Mismatch {
+    /// Scene the checkpoint was written for (as named then).
+    pub written_for: String,
+    /// Scene of the restart.
+    pub scene: String,
+    /// The differing part of the scene.
+    pub what: &'static str,
+    /// Its value (or hash) in the checkpoint and in the scene.
+    pub checkpoint: String,
+    pub current: String,
 }

@@ -9,6 +9,7 @@
 //! SI units throughout.
 
 pub mod aggregate;
+pub mod channel;
 pub mod contact;
 pub mod engine;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod experiment;
 pub mod fragments;
 pub mod harness;
 pub mod material;
+pub mod mem;
 pub mod output;
 pub mod preset;
 pub mod scene;

@@ -2,7 +2,7 @@
 //! neighbour rebuild): a counting global allocator over 1e4 steps of an aggregate, for every
 //! model row of `dustmd bench` (Wada and LAMMPS families), serial and in a 2-thread pool.
 
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -94,7 +94,8 @@ fn sim(row: usize, parallel: bool) -> Simulation {
         RunOptions {
             dt: 5e-11,
             skin: None,
-            parallel,
+            backend: Backend::from_parallel(parallel),
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap()

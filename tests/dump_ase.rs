@@ -84,7 +84,7 @@ fn vec3(v: &serde_json::Value) -> [f64; 3] {
 }
 
 fn run_with(sc: &Scene, target: &DumpTarget) -> dustmd::engine::simulation::Simulation {
-    run::run_scene_with_dump(sc, false, false, Some(target))
+    run::run_scene_with_dump(sc, false, None, Some(target))
         .unwrap()
         .simulation
 }

@@ -27,6 +27,7 @@
 //! - rolling channel: recorded 0 except o4 at 0.05 m/s (rolling slip, 15.7 F_c δ_c): relative
 //!   ROLLING_REL, see there.
 
+use dustmd::channel::Channel;
 use dustmd::contact::TwistShear;
 use dustmd::experiment::dustsimulation::{run, scene, DT};
 use std::collections::HashMap;
@@ -132,16 +133,19 @@ fn check(data_file: &str) {
     // contact events by 2 µs: the inter-body contacts made and broken (all of them here)
     let events = (got.created + got.broken) as f64;
     assert!(
-        (d.hysteresis - f("t2us_contact")).abs() < CONTACT_PER_EVENT * events,
+        (d[Channel::Hysteresis] - f("t2us_contact")).abs() < CONTACT_PER_EVENT * events,
         "{}",
         what("t2us_contact")
     );
     assert!(
-        rel(d.damping, f("t2us_damping")) < DAMPING_REL,
+        rel(d[Channel::Damping], f("t2us_damping")) < DAMPING_REL,
         "{}",
         what("t2us_damping")
     );
-    for (k, x) in [("t2us_sliding", d.sliding), ("t2us_twisting", d.twisting)] {
+    for (k, x) in [
+        ("t2us_sliding", d[Channel::Sliding]),
+        ("t2us_twisting", d[Channel::Twisting]),
+    ] {
         assert_eq!(
             f(k),
             0.0,
@@ -151,13 +155,13 @@ fn check(data_file: &str) {
     }
     if f("t2us_rolling") == 0.0 {
         assert!(
-            d.rolling.abs() < 1e-6 * got.e_in_fcdc,
+            d[Channel::Rolling].abs() < 1e-6 * got.e_in_fcdc,
             "{}",
             what("t2us_rolling")
         );
     } else {
         assert!(
-            rel(d.rolling, f("t2us_rolling")) < ROLLING_REL,
+            rel(d[Channel::Rolling], f("t2us_rolling")) < ROLLING_REL,
             "{}",
             what("t2us_rolling")
         );

@@ -27,7 +27,7 @@ fn undamped_stuck_pair_conserves_energy_over_1e6_steps() {
         1e-11,
         "dt = 5e-11\nsteps = 1000000\nenergy_every = 50",
     );
-    let res = run_scene(&common::scene(&text, "stuck.toml"), false, false).unwrap();
+    let res = run_scene(&common::scene(&text, "stuck.toml"), false, None).unwrap();
     assert_eq!(res.summary.contacts_live, 1);
     assert_eq!(res.summary.contacts_broken, 0);
     // measure after the contact formed (the event itself carries an O(F v dt) error)
@@ -62,17 +62,18 @@ fn damping_channel_never_decreases_and_energy_only_decreases() {
         1e-11,
         "dt = 2e-11\nsteps = 100000\nenergy_every = 1",
     );
-    let res = run_scene(&common::scene(&text, "damped.toml"), false, false).unwrap();
+    let res = run_scene(&common::scene(&text, "damped.toml"), false, None).unwrap();
     let rows = &res.energy;
     assert_eq!(res.summary.contacts_live, 1, "0.05 m/s must stick");
     for w in rows.windows(2) {
         assert!(
-            w[1].dissipated_damping >= w[0].dissipated_damping,
+            w[1].dissipated[dustmd::channel::Channel::Damping]
+                >= w[0].dissipated[dustmd::channel::Channel::Damping],
             "damping channel decreased at step {}",
             w[1].step
         );
     }
-    assert!(rows.last().unwrap().dissipated_damping > 0.0);
+    assert!(rows.last().unwrap().dissipated[dustmd::channel::Channel::Damping] > 0.0);
     // mechanical energy K + U, sampled every 1000 steps (≈ 2 normal periods, longer than the
     // Verlet fluctuation), only decreases once the contact exists
     let mech = |r: &dustmd::experiment::run::EnergyRow| r.kinetic_translation + r.stored_normal;
@@ -115,7 +116,7 @@ fn make_and_break_bookings_follow_physics_md() {
             c.dt = Some(dt);
             let r = collide(&c).unwrap();
             assert_eq!(r.outcome, "bounce");
-            let w = r.dissipated.hysteresis / unit;
+            let w = r.dissipated[dustmd::channel::Channel::Hysteresis] / unit;
             let err = (w - w_expected).abs();
             eprintln!(
                 "{}: dt {dt:e}: booked hysteresis {w:.5} F_c δ_c (expected {w_expected:.5})",

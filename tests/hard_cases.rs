@@ -2,7 +2,7 @@
 
 mod common;
 use dustmd::contact::{ContactModel, Damping, Detach};
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::error::Error;
 use dustmd::experiment::collide::{collide, MonomerCollision};
 use dustmd::experiment::run::run_scene;
@@ -16,7 +16,7 @@ fn scene_at(x2: f64, dt: &str) -> dustmd::scene::Scene {
 
 #[test]
 fn coincident_monomers_are_refused() {
-    let e = run_scene(&scene_at(0.0, "1e-11"), false, false)
+    let e = run_scene(&scene_at(0.0, "1e-11"), false, None)
         .err()
         .expect("must fail");
     let m = e.to_string();
@@ -29,26 +29,26 @@ fn coincident_monomers_are_refused() {
 
 #[test]
 fn deep_overlap_is_refused() {
-    let e = run_scene(&scene_at(1.0e-6, "1e-11"), false, false)
+    let e = run_scene(&scene_at(1.0e-6, "1e-11"), false, None)
         .err()
         .expect("must fail");
     let m = e.to_string();
     assert!(m.contains("overlap by 2.0000e-7 m"), "{m}");
     assert!(m.contains("5% of the smaller radius"), "{m}");
     // equilibrium overlap is fine
-    assert!(run_scene(&scene_at(1.2e-6 - 1.66265e-10, "1e-11"), false, false).is_ok());
+    assert!(run_scene(&scene_at(1.2e-6 - 1.66265e-10, "1e-11"), false, None).is_ok());
 }
 
 #[test]
 fn time_step_above_the_stable_limit_is_refused_with_the_limit() {
-    let e = run_scene(&scene_at(1.3e-6, "2e-9"), false, false)
+    let e = run_scene(&scene_at(1.3e-6, "2e-9"), false, None)
         .err()
         .expect("must fail");
     let m = e.to_string();
     assert!(matches!(e, Error::TimeStepTooLarge { .. }));
     assert!(m.contains("exceeds the stable limit 1.3461e-9 s"), "{m}");
     assert!(m.contains("normal"), "{m}");
-    assert!(run_scene(&scene_at(1.3e-6, "1.3e-9"), false, false).is_ok());
+    assert!(run_scene(&scene_at(1.3e-6, "1.3e-9"), false, None).is_ok());
 }
 
 #[test]
@@ -59,7 +59,8 @@ fn non_finite_state_stops_the_run_naming_step_and_particle() {
         RunOptions {
             dt: 1e-11,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();
@@ -124,7 +125,8 @@ fn contact_exactly_at_touch_is_not_a_contact() {
         RunOptions {
             dt: 1e-11,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();

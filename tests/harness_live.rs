@@ -16,7 +16,7 @@ mod common;
 
 use common::have;
 use dustmd::engine::observe::centre_of_mass;
-use dustmd::engine::simulation::{RunOptions as SimOptions, Simulation};
+use dustmd::engine::simulation::{Backend, RunOptions as SimOptions, Simulation};
 use dustmd::experiment::collide::{collide, MonomerCollision};
 use dustmd::experiment::run::run_scene;
 use dustmd::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
@@ -52,9 +52,8 @@ fn engine_body0_vx_at(scene: &Scene, steps: &[u64]) -> Vec<f64> {
     let mut sim = Simulation::new(
         scene.build_system(),
         SimOptions {
-            dt: scene.time_step(),
             skin: scene.run.skin,
-            parallel: false,
+            ..SimOptions::new(scene.time_step(), Backend::Serial)
         },
     )
     .unwrap();
@@ -83,7 +82,7 @@ fn jkr_headon_matches_lammps_at_the_same_dt() {
     report_version(&run);
     let lmp: Observables = out.observables().unwrap();
 
-    let eng = run_scene(&scene, false, false).unwrap().summary;
+    let eng = run_scene(&scene, false, None).unwrap().summary;
     let dv = eng.bodies[0].com_velocity - eng.bodies[1].com_velocity;
     let eng_vout = dv.norm();
     let eng_tension = eng.max_tensile_force;
@@ -164,7 +163,7 @@ fn hertz_headon_matches_liggghts_at_the_same_dt() {
     let (run, out) = deck.run(&RunOptions::default()).unwrap();
     report_version(&run);
     let lig = out.observables().unwrap();
-    let eng = run_scene(&scene, false, false).unwrap().summary;
+    let eng = run_scene(&scene, false, None).unwrap().summary;
     let eng_vout = (eng.bodies[0].com_velocity - eng.bodies[1].com_velocity).norm();
     let (v, o) = (lig.v_out.unwrap(), lig.max_overlap.unwrap());
     println!(

@@ -28,7 +28,7 @@ fn recorded_lammps_headon_agrees_with_the_engine() {
             .join("reference_inputs/scenes/headon_force.toml"),
     )
     .unwrap();
-    let eng = run_scene(&scene, false, false).unwrap().summary;
+    let eng = run_scene(&scene, false, None).unwrap().summary;
     let v_out = (eng.bodies[0].com_velocity - eng.bodies[1].com_velocity).norm();
     // same dt, same model: 1e-6 relative (design.md); the recording agrees to ~1e-14
     assert!(

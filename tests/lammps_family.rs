@@ -2,7 +2,7 @@
 //! in.jkr_springs drives `lmp`), against the closed forms of physics.md §5.
 
 mod common;
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 
 const D0: f64 = 1.6626501481152636e-10;
 const R: f64 = 0.3e-6;
@@ -29,7 +29,8 @@ fn case(motion_i: &str, motion_j: &str) -> Case {
         RunOptions {
             dt: 1e-10,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();

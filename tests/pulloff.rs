@@ -17,7 +17,7 @@ fn pulloff(detach: &str) -> (f64, String) {
          [run]\ndt = 1e-10\nsteps = 6000\n"
     );
     let sc = common::scene(&text, "pulloff.toml");
-    let res = run_scene(&sc, false, false).unwrap();
+    let res = run_scene(&sc, false, None).unwrap();
     assert_eq!(
         res.summary.contacts_broken, 1,
         "the contact must break during the pull"

@@ -5,7 +5,7 @@
 
 mod common;
 
-use dustmd::engine::checkpoint::Checkpoint;
+use dustmd::experiment::run::checkpoint::Checkpoint;
 use dustmd::experiment::run::{run_scene, run_scene_checkpointed, Checkpoints, RunResult};
 use dustmd::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -55,7 +55,7 @@ fn run_in_pool(scene: &Scene, threads: usize, ck: Checkpoints<'_>) -> RunResult 
         .num_threads(threads)
         .build()
         .unwrap();
-    pool.install(|| run_scene_checkpointed(scene, threads > 1, false, None, ck))
+    pool.install(|| run_scene_checkpointed(scene, threads > 1, None, None, ck))
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -177,7 +177,11 @@ fn wada_seizinger_aggregate_continues_bit_for_bit() {
     let (ck, r) = check_restart(SEIZINGER, 3.0e-6, 0.8, (130, 220), 1, 1);
     assert_events_after(&ck, &r);
     let d = r.simulation.dissipated;
-    assert!(d.damping > 0.0 && d.sliding > 0.0, "{d:?}");
+    use dustmd::channel::Channel;
+    assert!(
+        d[Channel::Damping] > 0.0 && d[Channel::Sliding] > 0.0,
+        "{d:?}"
+    );
 }
 
 #[test]
@@ -261,7 +265,7 @@ fn the_separated_stop_rule_continues_inside_its_hold_window() {
     let scene = Scene::from_file(&path).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("checkpoint.bin");
-    let plain = run_scene(&scene, false, false).unwrap();
+    let plain = run_scene(&scene, false, None).unwrap();
     assert_eq!(plain.summary.stopped_by, "separated");
     let writing = run_in_pool(
         &scene,
@@ -293,8 +297,8 @@ fn the_separated_stop_rule_continues_inside_its_hold_window() {
 
 #[test]
 fn a_checkpoint_restores_every_state_array_to_the_bit() {
-    use dustmd::engine::checkpoint::{self, RunProgress, SceneIdentity};
-    use dustmd::engine::simulation::{RunOptions, Simulation};
+    use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
+    use dustmd::experiment::run::checkpoint::{self, RunProgress, SceneIdentity};
     for model in [SEIZINGER, LAMMPS, THORNTON_NING] {
         let scene = common::scene(
             &stirred_ball_scene(model, 3.0e-6, 0.8, &run_settings(100)),
@@ -306,7 +310,8 @@ fn a_checkpoint_restores_every_state_array_to_the_bit() {
                 RunOptions {
                     dt: scene.time_step(),
                     skin: scene.run.skin,
-                    parallel: false,
+                    backend: Backend::Serial,
+                    kernel: KernelChoice::Specialized,
                 },
             )
             .unwrap()

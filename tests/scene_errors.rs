@@ -179,7 +179,7 @@ fn constant_damping_with_a_large_dt_is_refused_with_the_damped_limit() {
         .join("tests/fixtures/bad_scenes")
         .join(REFUSED_AT_RUN[0]);
     let scene = Scene::from_file(&p).expect("the scene itself is valid");
-    let e = dustmd::experiment::run::run_scene(&scene, false, false)
+    let e = dustmd::experiment::run::run_scene(&scene, false, None)
         .err()
         .expect("dt 1e-10 s must be refused");
     let m = e.to_string();

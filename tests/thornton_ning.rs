@@ -6,7 +6,7 @@
 mod common;
 
 use dustmd::contact::{ContactModel, Detach, Normal, TnVariant, YieldLimit};
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::collide::{collide, CollisionResult, MonomerCollision};
 use dustmd::material::{Material, PairProperties};
 use dustmd::scene::Scene;
@@ -96,11 +96,14 @@ fn textbook_is_elastic_below_the_yield_velocity() {
         eprintln!(
             "textbook v/v_y = {ratio}: e = {:.8}, plastic + make/break booking {:.2e} K0",
             r.e,
-            r.dissipated.hysteresis / k0
+            r.dissipated[dustmd::channel::Channel::Hysteresis] / k0
         );
         assert!((r.e - 1.0).abs() <= 1e-5, "{}", r.e);
         // no plastic work: only the make booking −U(δ₁), δ₁ < v dt, is in the channel
-        assert!(r.dissipated.hysteresis <= 0.0 && r.dissipated.hysteresis.abs() <= 1e-4 * k0);
+        assert!(
+            r.dissipated[dustmd::channel::Channel::Hysteresis] <= 0.0
+                && r.dissipated[dustmd::channel::Channel::Hysteresis].abs() <= 1e-4 * k0
+        );
         assert_eq!(theory::tn_restitution(ratio * vy, vy), 1.0);
     }
 }
@@ -142,7 +145,8 @@ fn budget(model: &str, v: f64, dt: f64, gap: f64) -> (f64, f64, f64) {
         RunOptions {
             dt,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();
@@ -208,7 +212,8 @@ fn liggghts_energy_budget_closes() {
                 RunOptions {
                     dt,
                     skin: None,
-                    parallel: false,
+                    backend: Backend::Serial,
+                    kernel: KernelChoice::Specialized,
                 },
             )
             .unwrap();
@@ -227,7 +232,7 @@ fn liggghts_energy_budget_closes() {
             while after < 20 {
                 sim.step().unwrap();
                 worst = worst.max((sim.energy().total() - e0).abs() / e0);
-                let d = sim.dissipated.hysteresis;
+                let d = sim.dissipated[dustmd::channel::Channel::Hysteresis];
                 if touched {
                     d_drop = d_drop.max((d_peak - d) / e0);
                     d_peak = d_peak.max(d);
@@ -335,7 +340,8 @@ fn engine_run(rec: &Recorded) -> Vec<(f64, f64, f64)> {
         RunOptions {
             dt: rec.f("dt"),
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();

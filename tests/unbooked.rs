@@ -5,8 +5,9 @@
 
 mod common;
 
+use dustmd::channel::Channel;
 use dustmd::engine::forces::KernelChoice;
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, RunOptions, Simulation};
 use dustmd::experiment::bench::{effect_configs, elastic_ball};
 
 fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
@@ -18,11 +19,11 @@ fn run(config: usize, kernel: KernelChoice, steps: usize) -> Simulation {
         RunOptions {
             dt: 5e-11,
             skin: Some(2e-9),
-            parallel: false,
+            backend: Backend::Serial,
+            kernel,
         },
     )
     .unwrap();
-    sim.kernel = kernel;
     for _ in 0..steps {
         sim.step().unwrap();
     }
@@ -39,14 +40,14 @@ fn check(config: usize) {
         a.system.particles.len(),
         a.contacts_made,
         a.contacts_broken,
-        d.sliding,
-        d.rolling,
-        d.twisting
+        d[Channel::Sliding],
+        d[Channel::Rolling],
+        d[Channel::Twisting]
     );
     // the run exercised the dissipative paths of every slot
     assert!(a.contacts_made > 0 && a.contacts_broken > 0, "{name}");
     assert!(
-        d.sliding != 0.0 && d.rolling != 0.0 && d.twisting != 0.0,
+        d[Channel::Sliding] != 0.0 && d[Channel::Rolling] != 0.0 && d[Channel::Twisting] != 0.0,
         "{name}"
     );
     common::assert_same_particles(&a, &b, name);
@@ -58,8 +59,7 @@ fn check(config: usize) {
     assert_eq!(a.last.max_tension.to_bits(), b.last.max_tension.to_bits());
     // nothing is booked without booking
     let e = b.dissipated;
-    let total = e.hysteresis + e.damping + e.sliding + e.rolling + e.twisting;
-    assert_eq!(total + e.stiffness_change + e.cap, 0.0, "{name}");
+    assert_eq!(e, dustmd::channel::Dissipation::ZERO, "{name}");
     assert_eq!(b.last.stored_normal + b.last.stored_springs, 0.0, "{name}");
 }
 

@@ -1,7 +1,8 @@
 //! The Wada family end to end in the engine (physics.md §4, §8).
 
 mod common;
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::channel::Channel;
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::run::{drift, run_scene};
 use std::f64::consts::PI;
 
@@ -31,13 +32,17 @@ fn elastic_aggregate_conserves_the_budget_over_1e5_steps() {
          rolling = {{ kind = \"wada\", modifier = 8.0 }}\ntwisting = {{ kind = \"wada\" }}\n{bodies}\
          [run]\ndt = 1e-10\nsteps = 100000\nenergy_every = 100\n"
     );
-    let res = run_scene(&common::scene(&text, "agg.toml"), false, false).unwrap();
+    let res = run_scene(&common::scene(&text, "agg.toml"), false, None).unwrap();
     let s = &res.summary;
     let d = s.energy_final.unwrap().dissipated;
     assert_eq!(s.contacts_broken, 0);
     assert_eq!(s.contacts_made, 0);
     assert_eq!(
-        (d.sliding, d.rolling, d.twisting),
+        (
+            d[Channel::Sliding],
+            d[Channel::Rolling],
+            d[Channel::Twisting]
+        ),
         (0.0, 0.0, 0.0),
         "inelastic events happened"
     );
@@ -68,7 +73,7 @@ fn spinning_pair(
          [run]\ndt = {dt:e}\nsteps = {steps}\nenergy_every = {steps}\n",
         omega[0], omega[1], omega[2], -omega[0], -omega[1], -omega[2]
     );
-    run_scene(&common::scene(&text, "spin.toml"), false, false).unwrap()
+    run_scene(&common::scene(&text, "spin.toml"), false, None).unwrap()
 }
 
 #[test]
@@ -84,10 +89,10 @@ fn counter_rotation_by_a_quarter_turn_dissipates_e_roll() {
     );
     let e = res.summary.energy_final.as_ref().unwrap();
     let e_roll = 6.0 * PI * PI * 0.020 * 0.3e-6 * 2e-9 * 8.0;
-    let got = e.dissipated.rolling + e.stored_springs;
+    let got = e.dissipated[dustmd::channel::Channel::Rolling] + e.stored_springs;
     eprintln!(
         "quarter-turn roll: dissipated {:.5e} J + stored {:.3e} J = {:.5} E_roll",
-        e.dissipated.rolling,
+        e.dissipated[dustmd::channel::Channel::Rolling],
         e.stored_springs,
         got / e_roll
     );
@@ -109,7 +114,8 @@ fn pointer_norms_stay_unit_over_1e6_steps_of_a_rolling_pair() {
         RunOptions {
             dt: 2e-10,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap();
@@ -129,7 +135,7 @@ fn pointer_norms_stay_unit_over_1e6_steps_of_a_rolling_pair() {
     }
     assert_eq!(sim.last.active, 1, "the pair must stay in contact");
     assert!(
-        sim.dissipated.rolling > 0.0,
+        sim.dissipated[dustmd::channel::Channel::Rolling] > 0.0,
         "it must have rolled inelastically"
     );
     eprintln!("pointer norm: worst |n| - 1 = {worst:.2e} over 1e6 steps");

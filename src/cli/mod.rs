@@ -4,6 +4,7 @@
 use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
 use dustmd::aggregate;
+use dustmd::channel::Channel;
 use dustmd::contact::{ContactModel, Damping, Detach, Normal, TnVariant, YieldLimit};
 use dustmd::experiment::collide::{self, MonomerCollision};
 use dustmd::experiment::run;
@@ -807,7 +808,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 bail!("--dump-every 0: the steps between frames must be >= 1");
             }
             let sc = Scene::from_file(&scene)?;
-            let checkpoint_path = out.join(dustmd::engine::checkpoint::FILE_NAME);
+            let checkpoint_path = out.join(dustmd::experiment::run::checkpoint::FILE_NAME);
             let dump_options = dump_options(dump_format, length_unit);
             let dump = dump_every.map(|every| output::dump::DumpTarget {
                 path: out.join(dump_options.format.run_file_name()),
@@ -818,12 +819,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 .num_threads(threads.max(1))
                 .build()
                 .context("building the thread pool")?;
+            let mut print_line = |line: &str| eprintln!("{line}");
             let res = pool
                 .install(|| {
                     run::run_scene_with(
                         &sc,
                         threads > 1,
-                        !json,
+                        if json { None } else { Some(&mut print_line) },
                         dump.as_ref(),
                         run::Checkpoints {
                             every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),
@@ -1106,7 +1108,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                     let d = r.dissipated;
                     println!(
                         "dissipated (J)     hysteresis {:.3e}, damping {:.3e}, sliding {:.3e}, rolling {:.3e}, twisting {:.3e}",
-                        d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting
+                        d[Channel::Hysteresis], d[Channel::Damping], d[Channel::Sliding], d[Channel::Rolling], d[Channel::Twisting]
                     );
                     println!(
                         "energy budget      K0 = {:.4e} J, max |E(t)-E(0)| {:.2e} K0, final {:.2e} K0; wall {:.1} s",
@@ -1150,7 +1152,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 let d = r.dissipated;
                 println!(
                     "dissipated         hysteresis {:.4e} J, damping {:.4e} J, sliding {:.4e} J, rolling {:.4e} J, twisting {:.4e} J, stiffness change {:.4e} J",
-                    d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting, d.stiffness_change
+                    d[Channel::Hysteresis], d[Channel::Damping], d[Channel::Sliding], d[Channel::Rolling], d[Channel::Twisting], d[Channel::StiffnessChange]
                 );
                 let d = &r.energy_drift;
                 println!(
@@ -1391,7 +1393,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                         jobs,
                         strict,
                     };
-                    let rows = sweep::run(&spec, &out, &opts)?;
+                    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+                    let print = |r: &sweep::SweepReport<'_>| {
+                        use std::io::Write;
+                        let _ = std::io::stderr().write_all(r.text(terminal).as_bytes());
+                    };
+                    let rows = sweep::run(&spec, &out, &opts, &print)?;
                     (rows, spec, out, shard.is_none())
                 }
             };

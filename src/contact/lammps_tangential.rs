@@ -1114,7 +1114,6 @@ mod tests {
                 work_in -= 0.5 * (ti_prev + f.torque_i).dot(&(wi * dt));
                 work_in -= 0.5 * (tj_prev + f.torque_j).dot(&(wj * dt));
             }
-            assert_eq!(e.cap, 0.0);
             let d_step = e.sliding + e.rolling + e.twisting + e.stiffness_change;
             booked += d_step;
             diss += e.sliding + e.rolling + e.twisting;

@@ -419,6 +419,4 @@ pub struct ContactEnergy {
     pub twisting: f64,
     /// LAMMPS family: ½ξ²Δk from the change of stiffness at fixed history.
     pub stiffness_change: f64,
-    /// LAMMPS family: energy removed at the friction caps (and by tangential damping).
-    pub cap: f64,
 }

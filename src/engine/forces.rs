@@ -12,12 +12,14 @@
 //! boundary) write force records, added in pair order to the home thread's partial sum after
 //! the parallel section.
 
+use crate::channel::{Channel, Channels};
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
     lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams,
     Rolling, Sliding, TnState, Twisting,
 };
+use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
 use crate::engine::system::System;
 use nalgebra::{Matrix3, Vector3};
@@ -39,13 +41,7 @@ pub struct StepTotals {
     /// Tangential spring energy stored in live contacts.
     pub stored_springs: f64,
     /// Dissipated this step, per channel (hysteresis includes Thornton–Ning plastic work).
-    pub hysteresis: f64,
-    pub damping: f64,
-    pub sliding: f64,
-    pub rolling: f64,
-    pub twisting: f64,
-    pub stiffness_change: f64,
-    pub cap: f64,
+    pub dissipated: Channels,
     /// Largest tensile normal force (elastic + damping) of any contact, N (≥ 0 if any tension).
     pub max_tension: f64,
     /// Largest overlap of any live contact (m).
@@ -69,13 +65,7 @@ impl StepTotals {
     fn add(&mut self, o: &StepTotals) {
         self.stored_normal += o.stored_normal;
         self.stored_springs += o.stored_springs;
-        self.hysteresis += o.hysteresis;
-        self.damping += o.damping;
-        self.sliding += o.sliding;
-        self.rolling += o.rolling;
-        self.twisting += o.twisting;
-        self.stiffness_change += o.stiffness_change;
-        self.cap += o.cap;
+        self.dissipated.add(&o.dissipated);
         self.max_tension = self.max_tension.max(o.max_tension);
         self.max_overlap = self.max_overlap.max(o.max_overlap);
         self.made += o.made;
@@ -611,7 +601,7 @@ impl OwnerRanges {
     }
 
     fn heap_bytes(&self) -> (usize, usize) {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         (
             vec_bytes(&self.ranges) + vec_bytes(&self.mode),
             vec_bytes(&self.home) + vec_bytes(&self.split_list),
@@ -637,14 +627,14 @@ pub struct ForceBuffers {
 
 impl ForceBuffers {
     /// The thread team of the parallel force pass when one runs (made by an earlier parallel
-    /// pass, the size of the current rayon pool, not switched off by `DUSTMD_TEAM=0`): the
-    /// integrator runs its halves on it too, so its workers stay awake between force passes.
-    pub(crate) fn team(&mut self) -> Option<&mut crate::engine::team::Team> {
+    /// pass of [`Backend::Team`], the size of the current rayon pool): the integrator runs its
+    /// halves on it too, so its workers stay awake between force passes.
+    pub(crate) fn team(&mut self, backend: Backend) -> Option<&mut crate::engine::team::Team> {
         let size = rayon::current_num_threads();
         self.team
             .0
             .as_mut()
-            .filter(|t| t.size() == size && size > 1 && crate::engine::team::enabled())
+            .filter(|t| t.size() == size && size > 1 && backend.uses_team())
     }
 
     /// Heap bytes held (capacities).
@@ -656,7 +646,7 @@ impl ForceBuffers {
     /// Heap bytes held, split into per-pair (outputs, chunk totals, pair modes) and
     /// per-particle (rotation matrices, home ranges, split list) buffers.
     pub fn heap_bytes_split(&self) -> (usize, usize) {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         let (op, on) = self.owners.heap_bytes();
         (
             vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs) + op,
@@ -671,6 +661,12 @@ impl ForceBuffers {
         &self.owners.split_list
     }
 
+    /// True when the spinning thread team of [`Backend::Team`] was spawned.
+    #[doc(hidden)]
+    pub fn has_team(&self) -> bool {
+        self.team.0.is_some()
+    }
+
     /// Number of thread ranges of the last parallel evaluation (0 if it never ran).
     #[doc(hidden)]
     pub fn owner_ranges(&self) -> usize {
@@ -681,14 +677,15 @@ impl ForceBuffers {
 /// Evaluate every candidate pair at the current positions (x(t+dt)) and half-step velocities,
 /// update contact states and histories, and write total force and torque onto each particle.
 /// When `book_events` is false (the set-up evaluation at t = 0) contacts that form are not
-/// booked as hysteresis, so the budget starts from the initial K + U.
+/// booked as hysteresis, so the budget starts from the initial K + U. `backend` says how the
+/// pairs are run (the same bits on each).
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     sys: &mut System,
     contacts: &mut ContactList,
     dt: f64,
     book_events: bool,
-    threads_parallel: bool,
+    backend: Backend,
     kernel: KernelChoice,
     buffers: &mut ForceBuffers,
 ) -> StepTotals {
@@ -734,6 +731,7 @@ pub fn evaluate(
     buffers.chunk_totals.clear();
     buffers.chunk_totals.resize(n_chunks, StepTotals::empty());
     // one range of chunks per thread (a 1-thread pool runs the serial path: the same bits)
+    let threads_parallel = backend.is_parallel();
     let threads = if threads_parallel && n_chunks >= PARALLEL_MIN_CHUNKS {
         rayon::current_num_threads().min(n_chunks)
     } else {
@@ -761,7 +759,7 @@ pub fn evaluate(
         let convert = |(m, q): (&mut Matrix3<f64>, &nalgebra::UnitQuaternion<f64>)| {
             *m = q.to_rotation_matrix().into_inner();
         };
-        let team = if parallel && crate::engine::team::enabled() {
+        let team = if parallel && backend.uses_team() {
             buffers.team.get(threads)
         } else {
             None
@@ -866,11 +864,12 @@ pub fn evaluate(
             select!(run_owned, damp, tang, book);
         // SAFETY: each range runs once, on one thread
         let job = |r: usize| unsafe { run(&views, o, r) };
-        match buffers
-            .team
-            .get(threads)
-            .filter(|_| crate::engine::team::enabled())
-        {
+        let team = if backend.uses_team() {
+            buffers.team.get(threads)
+        } else {
+            None
+        };
+        match team {
             Some(team) => team.run(&job),
             None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
         }
@@ -977,13 +976,13 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
         *active = true;
         tot.made += 1;
         if T::BOOK && v.book_events {
-            tot.hysteresis -= nr.potential;
+            tot.dissipated[Channel::Hysteresis] -= nr.potential;
         }
         if T::ANY {
             init_history(v, i, j, n, &mut v.history(k));
         }
     } else if T::BOOK && kernel::normal_dissipates(model) {
-        tot.hysteresis += nr.dissipated;
+        tot.dissipated[Channel::Hysteresis] += nr.dissipated;
     }
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
     let (damping_coefficient, damping_force) = if DAMP {
@@ -991,7 +990,7 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
         let coefficient = model.damping.coefficient(nr.contact_radius);
         let force = coefficient * compression_rate;
         if T::BOOK {
-            tot.damping += force * compression_rate * v.dt;
+            tot.dissipated[Channel::Damping] += force * compression_rate * v.dt;
         }
         (coefficient, force)
     } else {
@@ -1053,11 +1052,11 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
         if T::BOOK {
             *v.spring.at(k) = energy.stored;
             tot.stored_springs += energy.stored;
-            tot.sliding += energy.sliding;
-            tot.rolling += energy.rolling;
-            tot.twisting += energy.twisting;
-            tot.stiffness_change += energy.stiffness_change;
-            tot.cap += energy.cap;
+            let d = &mut tot.dissipated;
+            d[Channel::Sliding] += energy.sliding;
+            d[Channel::Rolling] += energy.rolling;
+            d[Channel::Twisting] += energy.twisting;
+            d[Channel::StiffnessChange] += energy.stiffness_change;
         }
         sink.emit(k, i, j, forces.force_i, forces.torque_i, forces.torque_j);
     } else if T::ANY {
@@ -1307,7 +1306,7 @@ unsafe fn break_contact(
     *v.active.at(k) = false;
     tot.broken += 1;
     if book {
-        tot.hysteresis +=
+        tot.dissipated[Channel::Hysteresis] +=
             kernel::normal_energy_at_break(v.model, p, overlap, hist.normal.as_deref()) + *spring;
     }
     *spring = 0.0;

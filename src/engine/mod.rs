@@ -1,15 +1,18 @@
 //! The MD engine: particle state ([`system`]), neighbour search ([`neighbor`]), the persistent
 //! contact list ([`contact_list`]), force evaluation over the resolved contact model
-//! ([`forces`]), velocity-Verlet integration ([`integrate`]), the run loop ([`simulation`]),
-//! observables ([`observe`]), the worker team ([`team`]) and restart files ([`checkpoint`]).
+//! ([`forces`]), velocity-Verlet integration ([`integrate`]), the time scales of the stable step ([`stability`]), the simulation ([`simulation`]) and its one run loop with observers ([`pipeline`]),
+//! observables ([`observe`]), the execution backend ([`backend`]) and the worker team ([`team`]). Restart files of `dustmd run` are
+//! [`crate::experiment::run::checkpoint`].
 //! The physics of a contact lives in [`crate::contact`], which imports nothing from here.
 
-pub mod checkpoint;
+pub mod backend;
 pub mod contact_list;
 pub mod forces;
 pub mod integrate;
 pub mod neighbor;
 pub mod observe;
+pub mod pipeline;
 pub mod simulation;
+pub mod stability;
 pub mod system;
 pub mod team;

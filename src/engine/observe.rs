@@ -1,41 +1,9 @@
 //! Observables: the energy budget (physics.md §8) and body-level kinematics.
 
+pub use crate::channel::{Channel, Channels, Dissipation};
 use crate::engine::system::Particles;
 use nalgebra::Vector3;
 use serde::Serialize;
-
-/// Energy dissipated so far, per channel (J).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct Dissipation {
-    /// Contact make/break (normal hysteresis): −U(δ₁) at creation, U(break) + springs at break;
-    /// and the plastic work of the Thornton–Ning normal model.
-    pub hysteresis: f64,
-    /// Normal damping.
-    pub damping: f64,
-    /// Sliding (inelastic pointer readjustment / cap resets and tangential damping).
-    pub sliding: f64,
-    /// Rolling.
-    pub rolling: f64,
-    /// Twisting.
-    pub twisting: f64,
-    /// LAMMPS family: ½ξ²Δk from stiffness changes at fixed history.
-    pub stiffness_change: f64,
-    /// LAMMPS family: cap losses not attributed to one of the channels above.
-    pub cap: f64,
-}
-
-impl Dissipation {
-    /// Sum over channels.
-    pub fn total(&self) -> f64 {
-        self.hysteresis
-            + self.damping
-            + self.sliding
-            + self.rolling
-            + self.twisting
-            + self.stiffness_change
-            + self.cap
-    }
-}
 
 /// The energy budget at one instant (J).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]

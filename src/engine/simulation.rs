@@ -1,14 +1,16 @@
 //! The run driver: particles + neighbour list + contact list + integrator + energy budget.
 
 use crate::contact::{kernel, Normal};
+pub use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
-use crate::engine::forces::{self, ForceBuffers, KernelChoice, StepTotals};
+pub use crate::engine::forces::KernelChoice;
+use crate::engine::forces::{self, ForceBuffers, StepTotals};
 use crate::engine::integrate;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::observe::{kinetic_energy, Dissipation, EnergyBudget};
+use crate::engine::stability;
 use crate::engine::system::System;
 use crate::error::{Error, Result};
-use crate::theory;
 
 /// Options of a simulation that are not part of the physics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,8 +19,23 @@ pub struct RunOptions {
     pub dt: f64,
     /// Verlet skin (m); `None`: 0.1 × smallest radius, at least 4 × the largest break distance.
     pub skin: Option<f64>,
-    /// Use rayon for the force and integration loops (results are identical either way).
-    pub parallel: bool,
+    /// How the force pass and the integrator run (results are identical on every backend).
+    pub backend: Backend,
+    /// Which compiled contact kernel runs the steps (the t = 0 set-up evaluation always books,
+    /// so that E(0) is known whichever kernel runs).
+    pub kernel: KernelChoice,
+}
+
+impl RunOptions {
+    /// Options with time step `dt` (s), the default skin, `backend` and the production kernel.
+    pub fn new(dt: f64, backend: Backend) -> Self {
+        RunOptions {
+            dt,
+            skin: None,
+            backend,
+            kernel: KernelChoice::Specialized,
+        }
+    }
 }
 
 /// A running simulation.
@@ -37,10 +54,10 @@ pub struct Simulation {
     pub dissipated: Dissipation,
     /// Totals of the last force evaluation.
     pub last: StepTotals,
-    /// Use rayon.
-    pub parallel: bool,
-    /// Which compiled contact kernel runs (benchmarks only change it).
-    pub kernel: KernelChoice,
+    /// How the steps execute (chosen at construction).
+    backend: Backend,
+    /// Which compiled contact kernel runs the steps (chosen at construction).
+    kernel: KernelChoice,
     /// Contacts created / broken so far (not counting those present at t = 0).
     pub contacts_made: u64,
     pub contacts_broken: u64,
@@ -82,10 +99,10 @@ pub fn check_threads(name: &str, threads: usize) -> Result<()> {
 /// Stable time-step limit of a system (s) and the mode it comes from.
 ///
 /// Per pair type and mode (normal, sliding, rolling, twisting):
-/// `DT_LIMIT_FRACTION × T × (sqrt(1 + ζ²) − ζ)`, T the undamped period ([`theory::periods`]) and
-/// ζ the damping ratio of the mode ([`theory::damping_ratios`], viscoelastic damping at 3 a0);
+/// `DT_LIMIT_FRACTION × T × (sqrt(1 + ζ²) − ζ)`, T the undamped period ([`stability::periods`]) and
+/// ζ the damping ratio of the mode ([`stability::damping_ratios`], viscoelastic damping at 3 a0);
 /// the damping factor is the one of the central-difference stability limit
-/// ([`theory::damped_step_factor`]), so the undamped rule is kept (factor 1) and a heavily
+/// ([`stability::damped_step_factor`]), so the undamped rule is kept (factor 1) and a heavily
 /// damped contact is limited by ≈ 0.39 × its relaxation time 2m/c. Measured: a head-on silica
 /// pair with `viscoelastic:1e-7` (c = 2.4e-3 kg/s at a0) stays stable at dt = 1.2e-12 s and
 /// blows up (v_out = 178 m/s from 0.1 m/s) at 2e-12 s, i.e. at 2m*/c(a0) = 1.0e-12 s; this rule
@@ -104,8 +121,8 @@ pub fn dt_limit(sys: &System) -> (f64, String) {
                 (&sys.materials[tb.material], tb.radius)
             };
             let (mass, inertia) = (light.mass_of(r), light.inertia_of(r));
-            let per = theory::periods(p, &sys.model, mass, inertia);
-            let z = theory::damping_ratios(p, &sys.model, mass, inertia, &per);
+            let per = stability::periods(p, &sys.model, mass, inertia);
+            let z = stability::damping_ratios(p, &sys.model, mass, inertia, &per);
             let modes = [
                 ("normal", Some(per.normal), z.normal),
                 ("sliding", per.sliding, z.sliding),
@@ -114,18 +131,18 @@ pub fn dt_limit(sys: &System) -> (f64, String) {
             ];
             for (which, period, zeta) in modes {
                 let Some(period) = period else { continue };
-                let factor = theory::damped_step_factor(zeta);
-                let limit = theory::DT_LIMIT_FRACTION * period * factor;
+                let factor = stability::damped_step_factor(zeta);
+                let limit = stability::DT_LIMIT_FRACTION * period * factor;
                 if limit < best.0 {
                     let reason = if zeta > 0.0 {
                         format!(
                             "{} of the {which} oscillation period {period:.4e} s times the damping factor sqrt(1+zeta^2)-zeta = {factor:.4e} (damping ratio zeta = {zeta:.4e}; a damped contact needs dt well below its relaxation time 2m/c)",
-                            theory::DT_LIMIT_FRACTION
+                            stability::DT_LIMIT_FRACTION
                         )
                     } else {
                         format!(
                             "{} of the fastest ({which}) oscillation period {period:.4e} s",
-                            theory::DT_LIMIT_FRACTION
+                            stability::DT_LIMIT_FRACTION
                         )
                     };
                     best = (limit, reason);
@@ -198,21 +215,22 @@ impl Simulation {
             time: 0.0,
             dissipated: Dissipation::default(),
             last: StepTotals::default(),
-            parallel: opts.parallel,
-            kernel: KernelChoice::Specialized,
+            backend: opts.backend,
+            kernel: opts.kernel,
             contacts_made: 0,
             contacts_broken: 0,
             buffers: ForceBuffers::default(),
         };
         sim.rebuild();
         sim.check_initial_overlaps()?;
+        // the set-up evaluation books whatever kernel runs the steps (the same forces): E(0)
         sim.last = forces::evaluate(
             &mut sim.system,
             &mut sim.contacts,
             sim.dt,
             false,
-            sim.parallel,
-            sim.kernel,
+            sim.backend,
+            KernelChoice::Specialized,
             &mut sim.buffers,
         );
         sim.check_finite()?;
@@ -280,11 +298,7 @@ impl Simulation {
         let reference = self.neighbors.reference();
         let built = reference.len() == n;
         // the integrator shares the force pass's thread team when there is one (same bits)
-        let team = if self.parallel {
-            self.buffers.team()
-        } else {
-            None
-        };
+        let team = self.buffers.team(self.backend);
         let drift = match team {
             Some(team) => integrate::first_half_checked_team(
                 &mut self.system.particles,
@@ -295,7 +309,7 @@ impl Simulation {
             None => integrate::first_half_checked(
                 &mut self.system.particles,
                 dt,
-                self.parallel,
+                self.backend.is_parallel(),
                 Some(reference),
             ),
         };
@@ -311,27 +325,18 @@ impl Simulation {
             &mut self.contacts,
             dt,
             true,
-            self.parallel,
+            self.backend,
             self.kernel,
             &mut self.buffers,
         );
-        let team = if self.parallel {
-            self.buffers.team()
-        } else {
-            None
-        };
+        let team = self.buffers.team(self.backend);
         let kick_finite = match team {
             Some(team) => integrate::second_half_team(&mut self.system.particles, dt, team),
-            None => integrate::second_half(&mut self.system.particles, dt, self.parallel),
+            None => {
+                integrate::second_half(&mut self.system.particles, dt, self.backend.is_parallel())
+            }
         };
-        let d = &mut self.dissipated;
-        d.hysteresis += t.hysteresis;
-        d.damping += t.damping;
-        d.sliding += t.sliding;
-        d.rolling += t.rolling;
-        d.twisting += t.twisting;
-        d.stiffness_change += t.stiffness_change;
-        d.cap += t.cap;
+        self.dissipated.add(&t.dissipated);
         self.contacts_made += t.made as u64;
         self.contacts_broken += t.broken as u64;
         self.last = t;
@@ -372,6 +377,16 @@ impl Simulation {
     #[doc(hidden)]
     pub fn force_buffers(&self) -> &ForceBuffers {
         &self.buffers
+    }
+
+    /// The execution backend chosen at construction.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The contact kernel chosen at construction.
+    pub fn kernel(&self) -> KernelChoice {
+        self.kernel
     }
 
     /// Pull-off force of the first pair type (N), for reporting.

@@ -55,7 +55,7 @@ impl Particles {
 
     /// Heap bytes held by the per-particle arrays (capacities).
     pub fn heap_bytes(&self) -> usize {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         vec_bytes(&self.position)
             + vec_bytes(&self.velocity)
             + vec_bytes(&self.omega)

@@ -15,13 +15,6 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// False when the environment sets `DUSTMD_TEAM=0`: the parallel force pass then runs its
-/// ranges on rayon (for A/B timing; the results are the same bits either way). Read once.
-pub fn enabled() -> bool {
-    static ENABLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ENABLED.get_or_init(|| std::env::var_os("DUSTMD_TEAM").is_none_or(|v| v != "0"))
-}
-
 /// How long a worker spins for the next job before it parks.
 pub const SPIN_FOR: Duration = Duration::from_millis(2);
 

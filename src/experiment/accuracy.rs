@@ -32,7 +32,9 @@
 use crate::aggregate::{self, Geometry, Kind, Packing, SeededRng, Size, Spec};
 use crate::contact::{ContactModel, Damping, Normal, PairParams};
 use crate::engine::observe::least_squares_slope;
-use crate::engine::simulation::{dt_limit, max_break_distance, RunOptions, Simulation};
+use crate::engine::simulation::{
+    dt_limit, max_break_distance, Backend, KernelChoice, RunOptions, Simulation,
+};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision};
@@ -286,7 +288,8 @@ pub fn default_skin(material: &Material, model: &ContactModel) -> Result<f64> {
         RunOptions {
             dt: limit,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )?;
     Ok(sim.neighbors.skin)

@@ -2,13 +2,15 @@
 //! until separated or stuck, outcome, restitution with rotation, dissipation per channel.
 
 use crate::contact::ContactModel;
-use crate::engine::observe::Dissipation;
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::observe::{Channel, Dissipation};
+use crate::engine::pipeline::{ContactEvent, Control, Extremes, Observer, Stop};
+use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{DriftTracker, EnergyDrift};
 use crate::fragments::{self, Classification, OutcomeThresholds};
 use crate::material::Material;
+use crate::output::dump::Frames;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
@@ -78,17 +80,32 @@ pub struct AggregateCollision {
 }
 
 /// One sample of the dissipation channels over time.
-#[derive(Debug, Clone, Copy, Serialize)]
+///
+/// Columns: time, contacts, one per [`crate::channel::Channel`] (its name), kinetic.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChannelSample {
     pub time: f64,
     pub contacts: u32,
-    pub hysteresis: f64,
-    pub damping: f64,
-    pub sliding: f64,
-    pub rolling: f64,
-    pub twisting: f64,
-    pub stiffness_change: f64,
+    /// Dissipated so far, per channel (J).
+    pub dissipated: Dissipation,
     pub kinetic: f64,
+}
+
+impl serde::Serialize for ChannelSample {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("ChannelSample", 3 + Channel::COUNT)?;
+        s.serialize_field("time", &self.time)?;
+        s.serialize_field("contacts", &self.contacts)?;
+        for (c, x) in self.dissipated.iter() {
+            s.serialize_field(c.name(), &x)?;
+        }
+        s.serialize_field("kinetic", &self.kinetic)?;
+        s.end()
+    }
 }
 
 /// Result of an aggregate collision.
@@ -470,6 +487,135 @@ pub fn run(c: &AggregateCollision) -> Result<AggregateCollisionResult> {
     run_with_skin(c, None)
 }
 
+/// Steps between two checks of the stop rules of an aggregate collision.
+const CHECK_EVERY: u64 = 10;
+
+/// The observer of an aggregate collision: the energy drift, extremes, contact changes, the
+/// inter-body interface, progress, channel samples, trajectory frames, and the stop rules
+/// (checked every [`CHECK_EVERY`] steps): "miss" (receding bodies that never touched),
+/// "separated" (two fragments receding, nothing near, for `hold_steps`), "settled" (one
+/// fragment, no contact change for the settle time, non-rigid energy below
+/// [`SETTLE_ENERGY_FRACTION`] K0).
+struct CollisionObserver<'a> {
+    c: &'a AggregateCollision,
+    n: usize,
+    n_a: usize,
+    k0: f64,
+    cap_steps: u64,
+    settle_steps: u64,
+    everyone: Vec<usize>,
+    drift: DriftTracker,
+    extremes: Extremes,
+    last_change: u64,
+    interface: Interface,
+    channels: Vec<ChannelSample>,
+    apart_for: u64,
+    dump: Option<Frames<'a>>,
+    progress: &'a mut dyn FnMut(&Progress),
+}
+
+impl CollisionObserver<'_> {
+    fn record(&mut self, sim: &Simulation) {
+        let e = sim.energy();
+        self.channels.push(ChannelSample {
+            time: sim.time,
+            contacts: sim.last.active,
+            dissipated: e.dissipated,
+            kinetic: e.kinetic_translation + e.kinetic_rotation,
+        });
+    }
+
+    /// The stop rules, every [`CHECK_EVERY`] steps.
+    fn check(&mut self, sim: &Simulation, touched: bool) -> Control {
+        let (n, c) = (self.n, self.c);
+        if !touched {
+            // a grazing pass can step over the touching window: receding bodies that never
+            // touched have missed each other
+            return if bodies_receding(sim, self.n_a) {
+                Control::Stop("miss")
+            } else {
+                Control::Continue
+            };
+        }
+        let lab = labels(sim);
+        let n_frag = lab.iter().cloned().max().unwrap_or(0) + 1;
+        if n_frag >= 2 {
+            let f0: Vec<usize> = (0..n).filter(|&k| lab[k] == 0).collect();
+            let f1: Vec<usize> = (0..n).filter(|&k| lab[k] == 1).collect();
+            let a = fragments::fragment(&sim.system.particles, &f0);
+            let b = fragments::fragment(&sim.system.particles, &f1);
+            let receding = (a.com - b.com).dot(&(a.velocity - b.velocity)) > 0.0;
+            // no contact and no surface gap below SEPARATION_GAP between them (the neighbour
+            // list holds every pair within the skin, which is larger)
+            let p = &sim.system.particles;
+            let mut near = false;
+            for k in 0..sim.contacts.len() {
+                let (i, j) = (sim.contacts.i()[k] as usize, sim.contacts.j()[k] as usize);
+                let (li, lj) = (lab[i], lab[j]);
+                if ((li == 0 && lj == 1) || (li == 1 && lj == 0))
+                    && (sim.contacts.active[k]
+                        || (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j]
+                            < SEPARATION_GAP)
+                {
+                    near = true;
+                    break;
+                }
+            }
+            if receding && !near {
+                self.apart_for += CHECK_EVERY;
+                if self.apart_for >= c.hold_steps {
+                    return Control::Stop("separated");
+                }
+            } else {
+                self.apart_for = 0;
+            }
+        } else {
+            self.apart_for = 0;
+            if sim.step - self.last_change >= self.settle_steps {
+                let whole = fragments::fragment(&sim.system.particles, &self.everyone);
+                let non_rigid = whole.internal_kinetic_energy - whole.rotational_energy;
+                if non_rigid <= SETTLE_ENERGY_FRACTION * self.k0 {
+                    return Control::Stop("settled");
+                }
+            }
+        }
+        Control::Continue
+    }
+}
+
+impl Observer for CollisionObserver<'_> {
+    fn on_event(&mut self, sim: &Simulation, _event: ContactEvent) -> Result<()> {
+        self.last_change = sim.step;
+        Ok(())
+    }
+
+    fn on_step(&mut self, sim: &Simulation) -> Result<Control> {
+        self.drift.push(sim.time, sim.energy().total());
+        self.extremes.on_step(sim)?;
+        self.interface.observe(sim);
+        let touched = self.interface.touched();
+        if sim.step.is_multiple_of(PROGRESS_EVERY) {
+            (self.progress)(&Progress {
+                step: sim.step,
+                time: sim.time,
+                cap_step: self.cap_steps,
+                contacts: sim.last.active,
+                touched,
+            });
+        }
+        if self.c.record_every > 0 && sim.step.is_multiple_of(self.c.record_every) {
+            self.record(sim);
+        }
+        if let Some(frames) = self.dump.as_mut() {
+            frames.on_step(sim)?;
+        }
+        if !sim.step.is_multiple_of(CHECK_EVERY) {
+            return Ok(Control::Continue);
+        }
+        Ok(self.check(sim, touched))
+    }
+}
+
 /// Where a running collision is, passed to a progress observer every [`PROGRESS_EVERY`] steps.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
@@ -526,11 +672,10 @@ pub fn run_observed(
         RunOptions {
             dt: c.dt,
             skin,
-            parallel: c.parallel,
+            backend: Backend::from_parallel(c.parallel),
+            kernel: KernelChoice::Specialized,
         },
     )?;
-    let mut max_tension = sim.last.max_tension;
-    let mut max_overlap = sim.last.max_overlap;
     let n = sim.system.particles.len();
     let n_a = c.projectile.len();
     let m_total: f64 = sim.system.particles.mass.iter().sum();
@@ -547,7 +692,6 @@ pub fn run_observed(
     let e0 = sim.energy();
     let k0 = e0.kinetic_translation + e0.kinetic_rotation;
     let total0 = e0.total();
-    let mut tracker = DriftTracker::new(sim.time, total0);
     let t_rot_before = 0.0; // bodies start without spin
     let approach_f = (2.0 * c.gap / c.velocity / c.dt).ceil() + 1000.0;
     let cap_f = approach_f + (c.time_cap / c.dt).ceil();
@@ -565,116 +709,50 @@ pub fn run_observed(
         ));
     }
     let cap_steps = cap_f as u64;
-    let settle_steps = (c.settle_time / c.dt).ceil() as u64;
-    let check = 10u64;
-    let mut apart_for = 0u64;
-    let mut last_change = 0u64;
-    let mut interface = Interface::default();
-    let everyone: Vec<usize> = (0..n).collect();
-    let mut stopped_by = if miss { "miss" } else { "time_cap" };
-    let mut channels = vec![];
-    let record = |sim: &Simulation, channels: &mut Vec<ChannelSample>| {
-        let e = sim.energy();
-        let d = e.dissipated;
-        channels.push(ChannelSample {
-            time: sim.time,
-            contacts: sim.last.active,
-            hysteresis: d.hysteresis,
-            damping: d.damping,
-            sliding: d.sliding,
-            rolling: d.rolling,
-            twisting: d.twisting,
-            stiffness_change: d.stiffness_change,
-            kinetic: e.kinetic_translation + e.kinetic_rotation,
-        });
+    let mut obs = CollisionObserver {
+        c,
+        n,
+        n_a,
+        k0,
+        cap_steps,
+        settle_steps: (c.settle_time / c.dt).ceil() as u64,
+        everyone: (0..n).collect(),
+        drift: DriftTracker::new(sim.time, total0),
+        extremes: Extremes {
+            max_tension: sim.last.max_tension,
+            max_overlap: sim.last.max_overlap,
+        },
+        last_change: 0,
+        interface: Interface::default(),
+        channels: vec![],
+        apart_for: 0,
+        dump: dump.as_mut().map(|(d, every)| Frames::new(d, *every)),
+        progress,
     };
-    while !miss && sim.step < cap_steps {
-        sim.step()?;
-        tracker.push(sim.time, sim.energy().total());
-        max_tension = max_tension.max(sim.last.max_tension);
-        max_overlap = max_overlap.max(sim.last.max_overlap);
-        if sim.last.made > 0 || sim.last.broken > 0 {
-            last_change = sim.step;
-        }
-        interface.observe(&sim);
-        let touched = interface.touched();
-        if sim.step % PROGRESS_EVERY == 0 {
-            progress(&Progress {
-                step: sim.step,
-                time: sim.time,
-                cap_step: cap_steps,
-                contacts: sim.last.active,
-                touched,
-            });
-        }
-        if c.record_every > 0 && sim.step % c.record_every == 0 {
-            record(&sim, &mut channels);
-        }
-        if let Some((d, every)) = dump.as_mut() {
-            if sim.step % *every == 0 {
-                d.frame(&sim.system.particles, sim.step, sim.time)?;
-            }
-        }
-        if sim.step % check != 0 {
-            continue;
-        }
-        if !touched {
-            // a grazing pass can step over the touching window: receding bodies that never
-            // touched have missed each other
-            if bodies_receding(&sim, n_a) {
-                stopped_by = "miss";
-                break;
-            }
-            continue;
-        }
-        let lab = labels(&sim);
-        let n_frag = lab.iter().cloned().max().unwrap_or(0) + 1;
-        if n_frag >= 2 {
-            let f0: Vec<usize> = (0..n).filter(|&k| lab[k] == 0).collect();
-            let f1: Vec<usize> = (0..n).filter(|&k| lab[k] == 1).collect();
-            let a = fragments::fragment(&sim.system.particles, &f0);
-            let b = fragments::fragment(&sim.system.particles, &f1);
-            let receding = (a.com - b.com).dot(&(a.velocity - b.velocity)) > 0.0;
-            // no contact and no surface gap below SEPARATION_GAP between them (the neighbour
-            // list holds every pair within the skin, which is larger)
-            let p = &sim.system.particles;
-            let mut near = false;
-            for k in 0..sim.contacts.len() {
-                let (i, j) = (sim.contacts.i()[k] as usize, sim.contacts.j()[k] as usize);
-                let (li, lj) = (lab[i], lab[j]);
-                if ((li == 0 && lj == 1) || (li == 1 && lj == 0))
-                    && (sim.contacts.active[k]
-                        || (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j]
-                            < SEPARATION_GAP)
-                {
-                    near = true;
-                    break;
-                }
-            }
-            if receding && !near {
-                apart_for += check;
-                if apart_for >= c.hold_steps {
-                    stopped_by = "separated";
-                    break;
-                }
-            } else {
-                apart_for = 0;
-            }
-        } else {
-            apart_for = 0;
-            if sim.step - last_change >= settle_steps {
-                let whole = fragments::fragment(&sim.system.particles, &everyone);
-                let non_rigid = whole.internal_kinetic_energy - whole.rotational_energy;
-                if non_rigid <= SETTLE_ENERGY_FRACTION * k0 {
-                    stopped_by = "settled";
-                    break;
-                }
-            }
-        }
-    }
+    let stopped_by = if miss {
+        "miss"
+    } else {
+        sim.run_until(
+            Stop::Observers {
+                max_steps: cap_steps,
+                at_limit: "time_cap",
+            },
+            &mut [&mut obs],
+        )?
+    };
     if c.record_every > 0 {
-        record(&sim, &mut channels);
+        obs.record(&sim);
     }
+    let CollisionObserver {
+        drift: tracker,
+        extremes: Extremes {
+            max_tension,
+            max_overlap,
+        },
+        interface,
+        channels,
+        ..
+    } = obs;
     let energy_drift = tracker.finish(k0, "K0");
     energy_drift.check(
         &format!("the aggregate collision at {:e} m/s", c.velocity),

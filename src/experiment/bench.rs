@@ -6,7 +6,8 @@
 
 use crate::contact::{ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting};
 use crate::engine::forces::KernelChoice;
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::pipeline::{EachStep, Stop};
+use crate::engine::simulation::{Backend, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::Result;
 use crate::material::{Material, PairProperties};
@@ -152,9 +153,7 @@ pub fn effect_configs() -> Vec<(&'static str, ContactModel)> {
 
 fn time_steps(sim: &mut Simulation, steps: u64) -> Result<f64> {
     let t0 = Instant::now();
-    for _ in 0..steps {
-        sim.step()?;
-    }
+    sim.advance(steps)?;
     Ok(t0.elapsed().as_secs_f64())
 }
 
@@ -175,10 +174,10 @@ pub fn effect_costs(
                 RunOptions {
                     dt: 5e-11,
                     skin: None,
-                    parallel: false,
+                    backend: Backend::Serial,
+                    kernel,
                 },
             )?;
-            sim.kernel = kernel;
             time_steps(&mut sim, steps / 10 + 1)?; // warm up caches and the solver
             sims.push(sim);
         }
@@ -360,7 +359,8 @@ pub fn memory_reports(ball_radius: f64) -> Result<Vec<(String, MemoryReport)>> {
             RunOptions {
                 dt: 5e-11,
                 skin: None,
-                parallel: false,
+                backend: Backend::Serial,
+                kernel: KernelChoice::Specialized,
             },
         )?;
         sim.step()?;
@@ -438,7 +438,8 @@ pub fn scaling(
                 RunOptions {
                     dt: 5e-11,
                     skin: None,
-                    parallel,
+                    backend: Backend::from_parallel(parallel),
+                    kernel: KernelChoice::Specialized,
                 },
             )?);
         }
@@ -612,27 +613,32 @@ pub fn bam2_collision(
             2 * rounds.max(1),
             if round % 2 == 0 { "booked" } else { "unbooked" }
         ));
+        let unbooked = round % 2 == 1;
         let mut sim = Simulation::new(
             aggregate_collision::build(&collision)?,
             RunOptions {
                 dt,
                 skin: None,
-                parallel: false,
+                backend: Backend::Serial,
+                kernel: if unbooked {
+                    KernelChoice::Unbooked
+                } else {
+                    KernelChoice::Specialized
+                },
             },
         )?;
-        let unbooked = round % 2 == 1;
-        if unbooked {
-            sim.kernel = KernelChoice::Unbooked;
-        }
         monomers = sim.system.particles.len();
         contacts_start = sim.last.active;
         let builds0 = sim.neighbors.builds;
         let mut live = 0u64;
         let t0 = Instant::now();
-        for _ in 0..steps {
-            sim.step()?;
-            live += sim.last.active as u64;
-        }
+        let to = sim.step + steps;
+        sim.run_until(
+            Stop::Steps(to),
+            &mut [&mut EachStep(|sim: &Simulation| {
+                live += sim.last.active as u64
+            })],
+        )?;
         let t = t0.elapsed().as_secs_f64();
         if unbooked {
             unbooked_seconds.push(t);

@@ -9,7 +9,7 @@
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::engine::forces::KernelChoice;
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::simulation::{Backend, RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::harness::lammps::{write_lammps_deck, LammpsDeckOptions};
 use crate::harness::run::RunOptions as CodeRunOptions;
@@ -119,14 +119,12 @@ fn engine_rate_with(
         RunOptions {
             dt: 5e-11,
             skin: Some(1e-7),
-            parallel,
+            backend: Backend::from_parallel(parallel),
+            kernel,
         },
     )?;
-    sim.kernel = kernel;
     let t0 = Instant::now();
-    for _ in 0..steps {
-        sim.step()?;
-    }
+    sim.advance(steps)?;
     let t = t0.elapsed().as_secs_f64();
     let n = sim.system.particles.len();
     Ok((n as f64 * steps as f64 / t, sim.last.active, n))

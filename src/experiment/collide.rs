@@ -2,7 +2,8 @@
 
 use crate::contact::{ContactModel, Normal};
 use crate::engine::observe::{Dissipation, EnergyBudget};
-use crate::engine::simulation::{dt_limit, RunOptions, Simulation};
+use crate::engine::pipeline::{Control, Observer, Stop};
+use crate::engine::simulation::{dt_limit, Backend, KernelChoice, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
@@ -163,7 +164,8 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         RunOptions {
             dt,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )?;
     let scale = energy_scale(&sim);
@@ -199,58 +201,36 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     let approach_steps = approach_f as u64;
     let e_before = sim.energy();
     let t_rot_before = e_before.kinetic_rotation;
-    let mut rows = vec![];
-    let every = ((approach_steps + cap_steps) / 20_000).max(1);
-    let mut max_tension: f64 = 0.0;
-    let mut max_overlap = f64::NEG_INFINITY;
-    let mut first_contact: Option<u64> = None;
-    let mut broken_at: Option<u64> = None;
-    let mut outcome = "stick";
     let e0 = e_before.total();
-    let mut max_dev: f64 = 0.0;
-    loop {
-        sim.step()?;
-        let dev = (sim.energy().total() - e0).abs();
-        if !max_dev.is_nan() && (dev.is_nan() || dev > max_dev) {
-            max_dev = dev;
-        }
-        let live = sim.last.active > 0;
-        if live {
-            max_tension = max_tension.max(sim.last.max_tension);
-            max_overlap = max_overlap.max(sim.last.max_overlap);
-        }
-        if first_contact.is_some() && sim.step % every == 0 {
-            rows.push(EnergyRow::new(
-                sim.step,
-                sim.time,
-                &sim.energy(),
-                sim.last.active,
-            ));
-        }
-        match (first_contact, live) {
-            (None, true) => {
-                first_contact = Some(sim.step);
-                rows.push(EnergyRow::new(sim.step, sim.time, &sim.energy(), 1));
-            }
-            (None, false) if sim.step > approach_steps * 4 + 1000 => {
-                return Err(Error::InitialState("the monomers never touched".into()));
-            }
-            (Some(_), false) => {
-                let b = *broken_at.get_or_insert(sim.step);
-                if sim.step >= b + 10 {
-                    outcome = "bounce";
-                    break;
-                }
-            }
-            (Some(t0), true) => {
-                broken_at = None;
-                if sim.step - t0 > cap_steps {
-                    break;
-                }
-            }
-            _ => {}
-        }
-    }
+    let mut tracker = PairTracker {
+        rows: vec![],
+        every: ((approach_steps + cap_steps) / 20_000).max(1),
+        approach_steps,
+        cap_steps,
+        e0,
+        max_dev: 0.0,
+        max_tension: 0.0,
+        max_overlap: f64::NEG_INFINITY,
+        first_contact: None,
+        broken_at: None,
+    };
+    // no step limit: the pair sticks (the cap), bounces or never touches (an error)
+    let outcome = sim.run_until(
+        Stop::Observers {
+            max_steps: u64::MAX,
+            at_limit: "stick",
+        },
+        &mut [&mut tracker],
+    )?;
+    let PairTracker {
+        mut rows,
+        max_dev,
+        max_tension,
+        max_overlap,
+        first_contact,
+        broken_at,
+        ..
+    } = tracker;
     let contact_end = broken_at.unwrap_or(sim.step);
     let p = &sim.system.particles;
     let dv = p.velocity[0] - p.velocity[1];
@@ -294,6 +274,68 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         dissipated: sim.dissipated,
         energy_final: sim.energy(),
     })
+}
+
+/// The observer of a two-monomer collision: energy rows from the first contact on, the energy
+/// deviation, the extremes while in contact, and the outcome: "bounce" 10 steps after the
+/// contact broke, "stick" when it lived `cap_steps` steps.
+struct PairTracker {
+    rows: Vec<EnergyRow>,
+    every: u64,
+    approach_steps: u64,
+    cap_steps: u64,
+    e0: f64,
+    max_dev: f64,
+    max_tension: f64,
+    max_overlap: f64,
+    first_contact: Option<u64>,
+    broken_at: Option<u64>,
+}
+
+impl Observer for PairTracker {
+    fn on_step(&mut self, sim: &Simulation) -> Result<Control> {
+        let dev = (sim.energy().total() - self.e0).abs();
+        if !self.max_dev.is_nan() && (dev.is_nan() || dev > self.max_dev) {
+            self.max_dev = dev;
+        }
+        let live = sim.last.active > 0;
+        if live {
+            self.max_tension = self.max_tension.max(sim.last.max_tension);
+            self.max_overlap = self.max_overlap.max(sim.last.max_overlap);
+        }
+        if self.first_contact.is_some() && sim.step.is_multiple_of(self.every) {
+            self.rows.push(EnergyRow::new(
+                sim.step,
+                sim.time,
+                &sim.energy(),
+                sim.last.active,
+            ));
+        }
+        match (self.first_contact, live) {
+            (None, true) => {
+                self.first_contact = Some(sim.step);
+                self.rows
+                    .push(EnergyRow::new(sim.step, sim.time, &sim.energy(), 1));
+            }
+            (None, false) if sim.step > self.approach_steps * 4 + 1000 => {
+                return Err(Error::InitialState("the monomers never touched".into()));
+            }
+            (Some(_), false) => {
+                let b = *self.broken_at.get_or_insert(sim.step);
+                if sim.step >= b + 10 {
+                    return Ok(Control::Stop("bounce"));
+                }
+            }
+            (Some(t0), true) => {
+                self.broken_at = None;
+                if sim.step - t0 > self.cap_steps {
+                    return Ok(Control::Stop("stick"));
+                }
+            }
+            _ => {}
+        }
+        Ok(Control::Continue)
+    }
 }
 
 /// Sticking threshold by bisection between `lo` (must stick) and `hi` (must bounce), to a

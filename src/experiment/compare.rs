@@ -3,6 +3,7 @@
 //! the share of the impact energy in each dissipation channel, and the change of e_v against
 //! the first sweep with its uncertainty. `dustmd sweep compare DIR... --out OUT`.
 
+use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::experiment::sweep::{summarise, RunRow, SweepSpec};
 use crate::output::svg::{Plot, Series, Style, COLORS};
@@ -132,11 +133,11 @@ pub fn compare(dirs: &[PathBuf]) -> Result<Vec<CompareRow>> {
                 delta_e_v_err2: if k == 0 { 0.0 } else { delta_err },
                 inter_body_peak: mean(at.iter().map(|r| r.inter_body_peak as f64)),
                 inter_body_made: mean(at.iter().map(|r| r.inter_body_made as f64)),
-                share_hysteresis: share(|r| r.dissipated_hysteresis),
-                share_damping: share(|r| r.dissipated_damping),
-                share_sliding: share(|r| r.dissipated_sliding),
-                share_rolling: share(|r| r.dissipated_rolling),
-                share_twisting: share(|r| r.dissipated_twisting),
+                share_hysteresis: share(|r| r.dissipated.0[Channel::Hysteresis]),
+                share_damping: share(|r| r.dissipated.0[Channel::Damping]),
+                share_sliding: share(|r| r.dissipated.0[Channel::Sliding]),
+                share_rolling: share(|r| r.dissipated.0[Channel::Rolling]),
+                share_twisting: share(|r| r.dissipated.0[Channel::Twisting]),
             });
         }
     }

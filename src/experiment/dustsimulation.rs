@@ -11,7 +11,8 @@
 
 use crate::contact::TwistShear;
 use crate::engine::observe::Dissipation;
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::pipeline::{Stop, StopReason};
+use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{labels, Interface};
 use crate::fragments::{self, OutcomeThresholds};
@@ -79,7 +80,8 @@ pub fn run(scene: &Scene, dt: f64) -> Result<ReferenceRun> {
         RunOptions {
             dt,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )?;
     let p = &sim.system.particles;
@@ -111,17 +113,15 @@ pub fn run(scene: &Scene, dt: f64) -> Result<ReferenceRun> {
     let mut interface = Interface::default();
     let mut t2us = None;
     let mut apart = 0u64;
-    let mut stop = "tmax";
-    while sim.step < max_steps {
-        sim.step()?;
-        interface.observe(&sim);
+    let separated = |sim: &Simulation| -> Option<StopReason> {
+        interface.observe(sim);
         if sim.step == t_channels_step {
             t2us = Some(sim.dissipated);
         }
-        if sim.step % check_steps != 0 {
-            continue;
+        if !sim.step.is_multiple_of(check_steps) {
+            return None;
         }
-        let lab = labels(&sim);
+        let lab = labels(sim);
         let sizes = fragment_sizes(&lab);
         let p = &sim.system.particles;
         let is_apart =
@@ -146,11 +146,16 @@ pub fn run(scene: &Scene, dt: f64) -> Result<ReferenceRun> {
                     })
             };
         apart = if is_apart { apart + 1 } else { 0 };
-        if apart >= APART_CHECKS {
-            stop = "separated";
-            break;
-        }
-    }
+        (apart >= APART_CHECKS).then_some("separated")
+    };
+    let stop = sim.run_until(
+        Stop::When {
+            max_steps,
+            at_limit: "tmax",
+            predicate: Box::new(separated),
+        },
+        &mut [],
+    )?;
     let lab = labels(&sim);
     let c = fragments::classify(&lab, &sim.system.particles.body, &thresholds);
     let (mut e_v, mut e_incl_rot) = (f64::NAN, f64::NAN);
@@ -182,15 +187,7 @@ pub fn run(scene: &Scene, dt: f64) -> Result<ReferenceRun> {
         t_end: sim.time,
         stop: stop.to_string(),
         e_in_fcdc: per(0.5 * mu * v * v),
-        t2us: Dissipation {
-            hysteresis: per(d.hysteresis),
-            damping: per(d.damping),
-            sliding: per(d.sliding),
-            rolling: per(d.rolling),
-            twisting: per(d.twisting),
-            stiffness_change: per(d.stiffness_change),
-            cap: per(d.cap),
-        },
+        t2us: d.map(per),
     })
 }
 

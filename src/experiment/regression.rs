@@ -5,6 +5,7 @@
 //! a dissipation channel by more than twice that spread; `dustmd refs update --regression`
 //! re-records on purpose and prints what changed.
 
+use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollisionResult};
 use crate::experiment::sweep::{RunKey, SweepSpec};
@@ -38,11 +39,11 @@ impl Pinned {
         Pinned {
             e_v: r.e_v,
             e: r.e,
-            hysteresis: d.hysteresis,
-            damping: d.damping,
-            sliding: d.sliding,
-            rolling: d.rolling,
-            twisting: d.twisting,
+            hysteresis: d[Channel::Hysteresis],
+            damping: d[Channel::Damping],
+            sliding: d[Channel::Sliding],
+            rolling: d[Channel::Rolling],
+            twisting: d[Channel::Twisting],
         }
     }
 

@@ -1,11 +1,15 @@
 //! `dustmd run`: one scene, an energy time series and a summary.
 
+pub mod checkpoint;
+use crate::channel::{Channel, Dissipation, LEGACY_CAP_COLUMN};
 use crate::contact::Normal;
-use crate::engine::checkpoint::{self, Checkpoint, RunProgress, SceneIdentity};
 use crate::engine::observe::{centre_of_mass, least_squares_slope, EnergyBudget};
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::pipeline::{self, Control, Extremes, Observer, Progress, ProgressSink};
+use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use crate::error::{Error, Result};
+use crate::output::dump::Frames;
 use crate::scene::{Scene, Stop};
+use checkpoint::{Checkpoint, RunProgress, SceneIdentity};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::borrow::Cow;
@@ -13,7 +17,10 @@ use std::path::Path;
 use std::time::Instant;
 
 /// One row of energy.csv (J; time in s).
-#[derive(Debug, Clone, Copy, Serialize)]
+///
+/// Columns: step, time, the four energies, `dissipated_<channel>` per [`Channel`], the legacy
+/// always-zero `dissipated_cap` ([`crate::channel`]), total, contacts.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnergyRow {
     pub step: u64,
     pub time: f64,
@@ -21,13 +28,8 @@ pub struct EnergyRow {
     pub kinetic_rotation: f64,
     pub stored_normal: f64,
     pub stored_springs: f64,
-    pub dissipated_hysteresis: f64,
-    pub dissipated_damping: f64,
-    pub dissipated_sliding: f64,
-    pub dissipated_rolling: f64,
-    pub dissipated_twisting: f64,
-    pub dissipated_stiffness_change: f64,
-    pub dissipated_cap: f64,
+    /// Dissipated so far, per channel.
+    pub dissipated: Dissipation,
     pub total: f64,
     pub contacts: u32,
 }
@@ -42,16 +44,31 @@ impl EnergyRow {
             kinetic_rotation: e.kinetic_rotation,
             stored_normal: e.stored_normal,
             stored_springs: e.stored_springs,
-            dissipated_hysteresis: e.dissipated.hysteresis,
-            dissipated_damping: e.dissipated.damping,
-            dissipated_sliding: e.dissipated.sliding,
-            dissipated_rolling: e.dissipated.rolling,
-            dissipated_twisting: e.dissipated.twisting,
-            dissipated_stiffness_change: e.dissipated.stiffness_change,
-            dissipated_cap: e.dissipated.cap,
+            dissipated: e.dissipated,
             total: e.total(),
             contacts,
         }
+    }
+}
+
+impl Serialize for EnergyRow {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("EnergyRow", 10 + Channel::COUNT)?;
+        s.serialize_field("step", &self.step)?;
+        s.serialize_field("time", &self.time)?;
+        s.serialize_field("kinetic_translation", &self.kinetic_translation)?;
+        s.serialize_field("kinetic_rotation", &self.kinetic_rotation)?;
+        s.serialize_field("stored_normal", &self.stored_normal)?;
+        s.serialize_field("stored_springs", &self.stored_springs)?;
+        self.dissipated.serialize_columns(&mut s)?;
+        s.serialize_field(LEGACY_CAP_COLUMN, &0.0f64)?;
+        s.serialize_field("total", &self.total)?;
+        s.serialize_field("contacts", &self.contacts)?;
+        s.end()
     }
 }
 
@@ -314,8 +331,13 @@ pub struct RunResult {
     pub simulation: Simulation,
 }
 
-/// Run a scene to its stop condition. `progress` prints a line every 10 % to stderr.
-pub fn run_scene(scene: &Scene, parallel: bool, progress: bool) -> Result<RunResult> {
+/// Run a scene to its stop condition. `progress` receives a line every 10 % (and one on a
+/// restart).
+pub fn run_scene(
+    scene: &Scene,
+    parallel: bool,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunResult> {
     run_scene_with_dump(scene, parallel, progress, None)
 }
 
@@ -324,7 +346,7 @@ pub fn run_scene(scene: &Scene, parallel: bool, progress: bool) -> Result<RunRes
 pub fn run_scene_with_dump(
     scene: &Scene,
     parallel: bool,
-    progress: bool,
+    progress: Option<ProgressSink<'_>>,
     dump: Option<&crate::output::dump::DumpTarget>,
 ) -> Result<RunResult> {
     run_scene_with(
@@ -342,7 +364,7 @@ pub fn run_scene_with_dump(
 pub fn run_scene_checked(
     scene: &Scene,
     parallel: bool,
-    progress: bool,
+    progress: Option<ProgressSink<'_>>,
     dump: Option<&crate::output::dump::DumpTarget>,
     strict: bool,
 ) -> Result<RunResult> {
@@ -356,7 +378,7 @@ pub fn run_scene_checked(
     )
 }
 
-/// Checkpoints of a run ([`crate::engine::checkpoint`]).
+/// Checkpoints of a run ([`crate::experiment::run::checkpoint`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Checkpoints<'a> {
     /// Write the full state to this file every this many steps (atomically, overwriting it).
@@ -370,7 +392,7 @@ pub struct Checkpoints<'a> {
 pub fn run_scene_checkpointed(
     scene: &Scene,
     parallel: bool,
-    progress: bool,
+    progress: Option<ProgressSink<'_>>,
     dump: Option<&crate::output::dump::DumpTarget>,
     checkpoints: Checkpoints<'_>,
 ) -> Result<RunResult> {
@@ -382,7 +404,7 @@ pub fn run_scene_checkpointed(
 pub fn run_scene_with(
     scene: &Scene,
     parallel: bool,
-    progress: bool,
+    mut progress: Option<ProgressSink<'_>>,
     dump: Option<&crate::output::dump::DumpTarget>,
     checkpoints: Checkpoints<'_>,
     strict: bool,
@@ -409,19 +431,21 @@ pub fn run_scene_with(
         }
     }
     let dt = scene.time_step();
+    let book = scene.run.energy;
     let mut sim = Simulation::new(
         scene.build_system(),
         RunOptions {
             dt,
             skin: scene.run.skin,
-            parallel,
+            backend: Backend::from_parallel(parallel),
+            // without the energy: the same trajectory without the per-channel booking
+            kernel: if book {
+                KernelChoice::Specialized
+            } else {
+                KernelChoice::Unbooked
+            },
         },
     )?;
-    let book = scene.run.energy;
-    if !book {
-        // the same trajectory without the per-channel energy booking
-        sim.kernel = crate::engine::forces::KernelChoice::Unbooked;
-    }
     let scale = energy_scale(&sim);
     let every = scene.run.energy_every.max(1);
     let mut rows = vec![];
@@ -441,16 +465,21 @@ pub fn run_scene_with(
         }
         _ => None,
     };
-    let mut max_tension = sim.last.max_tension;
-    let mut max_overlap = sim.last.max_overlap;
-    let (limit, separated) = match scene.run.stop {
-        Stop::Steps(n) => (n, None),
-        Stop::Duration(d) => (((d / dt).round() as u64).max(1), None),
+    let (stop, separated) = match scene.run.stop {
+        Stop::Steps(n) => (pipeline::Stop::Steps(n), None),
+        Stop::Duration(d) => (pipeline::Stop::Duration(d), None),
         Stop::Separated {
             max_steps,
             hold_steps,
-        } => (max_steps, Some(hold_steps)),
+        } => (
+            pipeline::Stop::Observers {
+                max_steps,
+                at_limit: "max_steps",
+            },
+            Some(hold_steps),
+        ),
     };
+    let limit = stop.step_limit(dt);
     let bodies: Vec<Vec<usize>> = (0..scene.bodies.len())
         .map(|b| {
             (0..sim.system.particles.len())
@@ -458,92 +487,61 @@ pub fn run_scene_with(
                 .collect()
         })
         .collect();
-    let mut stopped_by = match scene.run.stop {
-        Stop::Steps(_) => "steps",
-        Stop::Duration(_) => "duration",
-        Stop::Separated { .. } => "max_steps",
+    let mut recorder = SceneRecorder {
+        book,
+        every,
+        limit,
+        rows,
+        extremes: Extremes {
+            max_tension: sim.last.max_tension,
+            max_overlap: sim.last.max_overlap,
+        },
+        separated: separated.map(|hold| (hold, &bodies[0][..], &bodies[1][..])),
+        apart_for: 0,
+        checkpoints: match (checkpoints.every, &identity) {
+            (Some((file, n)), Some(identity)) => Some((file, n, identity, &scene_name[..])),
+            _ => None,
+        },
+        energy_initial,
     };
-    let mut apart_for = 0u64;
-    let mut next_report = limit / 10;
     if let (Some(file), Some(identity)) = (checkpoints.restart, &identity) {
         let ck = Checkpoint::read(file)?;
         let restored = ck.restore(&mut sim, &scene_name, identity, &energy_initial)?;
-        rows = restored.rows.into_owned();
-        max_tension = restored.max_tension;
-        max_overlap = restored.max_overlap;
-        apart_for = restored.apart_for;
-        if let Some(done) = sim.step.checked_div(next_report) {
-            next_report *= done + 1;
-        }
-        if progress {
-            eprintln!(
+        recorder.rows = restored.rows.into_owned();
+        recorder.extremes = Extremes {
+            max_tension: restored.max_tension,
+            max_overlap: restored.max_overlap,
+        };
+        recorder.apart_for = restored.apart_for;
+        if let Some(sink) = progress.as_mut() {
+            sink(&format!(
                 "restarted from {} at step {}/{}",
                 file.display(),
                 sim.step,
                 limit
-            );
-        }
-    }
-    while sim.step < limit {
-        sim.step()?;
-        max_tension = max_tension.max(sim.last.max_tension);
-        max_overlap = max_overlap.max(sim.last.max_overlap);
-        if let Some((d, n)) = dump.as_mut() {
-            if sim.step % *n == 0 {
-                d.frame(&sim.system.particles, sim.step, sim.time)?;
-            }
-        }
-        if book && (sim.step % every == 0 || sim.step == limit) {
-            rows.push(EnergyRow::new(
-                sim.step,
-                sim.time,
-                &sim.energy(),
-                sim.last.active,
             ));
         }
-        if progress && sim.step >= next_report && next_report > 0 {
-            eprintln!(
-                "step {}/{} ({:.0} %), {} contacts, {:.1} s",
-                sim.step,
-                limit,
-                100.0 * sim.step as f64 / limit as f64,
-                sim.last.active,
-                start.elapsed().as_secs_f64()
-            );
-            next_report += limit / 10;
-        }
-        if let Some(hold) = separated {
-            if bodies_apart(&sim, &bodies[0], &bodies[1]) {
-                apart_for += 1;
-                if apart_for >= hold {
-                    stopped_by = "separated";
-                    if book && rows.last().map(|r| r.step) != Some(sim.step) {
-                        rows.push(EnergyRow::new(
-                            sim.step,
-                            sim.time,
-                            &sim.energy(),
-                            sim.last.active,
-                        ));
-                    }
-                    break;
-                }
-            } else {
-                apart_for = 0;
-            }
-        }
-        if let (Some((file, n)), Some(identity)) = (checkpoints.every, &identity) {
-            if sim.step % n == 0 {
-                let state = RunProgress {
-                    energy_initial,
-                    rows: Cow::Borrowed(&rows),
-                    max_tension,
-                    max_overlap,
-                    apart_for,
-                };
-                checkpoint::write(file, &scene_name, identity, &sim, &state)?;
-            }
-        }
     }
+    let mut frames = dump.as_mut().map(|(d, n)| Frames::new(d, *n));
+    let mut lines = progress.map(|sink| Progress::new(sink, limit, sim.step, start));
+    let mut observers: Vec<&mut dyn Observer> = vec![];
+    if let Some(f) = frames.as_mut() {
+        observers.push(f);
+    }
+    if let Some(l) = lines.as_mut() {
+        observers.push(l);
+    }
+    observers.push(&mut recorder);
+    let stopped_by = sim.run_until(stop, &mut observers)?;
+    drop(observers);
+    let SceneRecorder {
+        rows,
+        extremes: Extremes {
+            max_tension,
+            max_overlap,
+        },
+        ..
+    } = recorder;
     let energy_drift = book.then(|| EnergyDrift::of_rows(&rows, scale, energy_unit(&sim)));
     if let Some(d) = &energy_drift {
         // before the dump is renamed into place: a refused run leaves no file
@@ -595,6 +593,69 @@ pub fn run_scene_with(
     })
 }
 
+/// The observer of a scene run: energy rows every `every` steps (and at the limit and the
+/// stop), the extremes, the `separated` stop rule (bodies 0 and 1 apart for `hold` steps) and
+/// the checkpoints (which hold its state).
+struct SceneRecorder<'a> {
+    book: bool,
+    every: u64,
+    limit: u64,
+    rows: Vec<EnergyRow>,
+    extremes: Extremes,
+    /// (hold steps, body 0, body 1).
+    separated: Option<(u64, &'a [usize], &'a [usize])>,
+    apart_for: u64,
+    /// (file, every n steps, scene identity, scene name).
+    checkpoints: Option<(&'a Path, u64, &'a SceneIdentity, &'a str)>,
+    energy_initial: EnergyBudget,
+}
+
+impl SceneRecorder<'_> {
+    fn row(&mut self, sim: &Simulation) {
+        self.rows.push(EnergyRow::new(
+            sim.step,
+            sim.time,
+            &sim.energy(),
+            sim.last.active,
+        ));
+    }
+}
+
+impl Observer for SceneRecorder<'_> {
+    fn on_step(&mut self, sim: &Simulation) -> Result<Control> {
+        self.extremes.on_step(sim)?;
+        if self.book && (sim.step.is_multiple_of(self.every) || sim.step == self.limit) {
+            self.row(sim);
+        }
+        if let Some((hold, a, b)) = self.separated {
+            if bodies_apart(sim, a, b) {
+                self.apart_for += 1;
+                if self.apart_for >= hold {
+                    if self.book && self.rows.last().map(|r| r.step) != Some(sim.step) {
+                        self.row(sim);
+                    }
+                    return Ok(Control::Stop("separated"));
+                }
+            } else {
+                self.apart_for = 0;
+            }
+        }
+        if let Some((file, n, identity, scene_name)) = self.checkpoints {
+            if sim.step.is_multiple_of(n) {
+                let state = RunProgress {
+                    energy_initial: self.energy_initial,
+                    rows: Cow::Borrowed(&self.rows),
+                    max_tension: self.extremes.max_tension,
+                    max_overlap: self.extremes.max_overlap,
+                    apart_for: self.apart_for,
+                };
+                checkpoint::write(file, scene_name, identity, sim, &state)?;
+            }
+        }
+        Ok(Control::Continue)
+    }
+}
+
 /// True when no live contact joins bodies `a` and `b` and their centres of mass move apart.
 pub fn bodies_apart(sim: &Simulation, a: &[usize], b: &[usize]) -> bool {
     let p = &sim.system.particles;
@@ -616,6 +677,38 @@ pub fn bodies_apart(sim: &Simulation, a: &[usize], b: &[usize]) -> bool {
 
 #[cfg(test)]
 mod tests {
+
+    /// Issue 11 item 5: energy.csv and the channel samples keep the columns of earlier builds
+    /// (with the always-zero `dissipated_cap`), their channels from the one channel list.
+    #[test]
+    fn energy_and_channel_headers_are_unchanged() {
+        let header = |bytes: Vec<u8>| String::from_utf8(bytes).unwrap();
+        let mut e = EnergyBudget::default();
+        e.dissipated[Channel::Twisting] = 2.0;
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(EnergyRow::new(3, 0.5, &e, 7)).unwrap();
+        assert_eq!(
+            header(w.into_inner().unwrap()),
+            "step,time,kinetic_translation,kinetic_rotation,stored_normal,stored_springs,\
+             dissipated_hysteresis,dissipated_damping,dissipated_sliding,dissipated_rolling,\
+             dissipated_twisting,dissipated_stiffness_change,dissipated_cap,total,contacts\n\
+             3,0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,2.0,0.0,0.0,2.0,7\n"
+        );
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(crate::experiment::aggregate_collision::ChannelSample {
+            time: 1.0,
+            contacts: 2,
+            dissipated: e.dissipated,
+            kinetic: 3.0,
+        })
+        .unwrap();
+        assert_eq!(
+            header(w.into_inner().unwrap()),
+            "time,contacts,hysteresis,damping,sliding,rolling,twisting,stiffness_change,kinetic\n\
+             1.0,2,0.0,0.0,0.0,0.0,2.0,0.0,3.0\n"
+        );
+    }
+
     use super::*;
     use crate::engine::observe::EnergyBudget;
 

@@ -11,8 +11,9 @@
 //! byte-identical to an unsharded one.
 
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
+use crate::channel::{Channel, Dissipation};
 use crate::contact::ContactModel;
-use crate::engine::simulation::{RunOptions, Simulation};
+use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision, ChannelSample};
 use crate::experiment::fit::{self, PowerLaw};
@@ -24,7 +25,7 @@ use crate::scene::{join, material_and_model_of, Ctx};
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -87,7 +88,7 @@ impl RunKey {
 }
 
 /// One row of runs.csv.
-#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 pub struct RunRow {
     pub key: String,
     pub sample: usize,
@@ -118,12 +119,9 @@ pub struct RunRow {
     pub inter_body_broken: u64,
     pub inter_body_peak: usize,
     pub contact_duration: f64,
-    pub dissipated_hysteresis: f64,
-    pub dissipated_damping: f64,
-    pub dissipated_sliding: f64,
-    pub dissipated_rolling: f64,
-    pub dissipated_twisting: f64,
-    pub dissipated_stiffness_change: f64,
+    /// Dissipated over the run, per channel (J): columns `dissipated_<channel>`.
+    #[serde(flatten)]
+    pub dissipated: DissipatedColumns,
     pub initial_kinetic_energy: f64,
     /// The `energy_drift` object of the run ([`crate::experiment::run::EnergyDrift`], in K0),
     /// flattened to columns.
@@ -135,6 +133,92 @@ pub struct RunRow {
     pub energy_drift_energy_scale: f64,
     pub energy_drift_threshold: f64,
     pub energy_drift_exceeded: bool,
+}
+
+impl Serialize for RunRow {
+    /// Flat (the CSV writer takes no nested structs): the fields in order, the channels as
+    /// their [`Channel::column`]s.
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("RunRow", 32 + Channel::COUNT)?;
+        s.serialize_field("key", &self.key)?;
+        s.serialize_field("sample", &self.sample)?;
+        s.serialize_field("orientation", &self.orientation)?;
+        s.serialize_field("velocity_index", &self.velocity_index)?;
+        s.serialize_field("velocity", &self.velocity)?;
+        s.serialize_field("outcome", &self.outcome)?;
+        s.serialize_field("e_v", &self.e_v)?;
+        s.serialize_field("e", &self.e)?;
+        s.serialize_field("v_eff", &self.v_eff)?;
+        s.serialize_field("n_projectile", &self.n_projectile)?;
+        s.serialize_field("n_target", &self.n_target)?;
+        s.serialize_field("largest_fragment", &self.largest_fragment)?;
+        s.serialize_field("second_fragment", &self.second_fragment)?;
+        s.serialize_field("fragments", &self.fragments)?;
+        s.serialize_field("steps", &self.steps)?;
+        s.serialize_field("time", &self.time)?;
+        s.serialize_field("stopped_by", &self.stopped_by)?;
+        s.serialize_field("time_cap", &self.time_cap)?;
+        s.serialize_field("settle_time", &self.settle_time)?;
+        s.serialize_field("inter_body_made", &self.inter_body_made)?;
+        s.serialize_field("inter_body_broken", &self.inter_body_broken)?;
+        s.serialize_field("inter_body_peak", &self.inter_body_peak)?;
+        s.serialize_field("contact_duration", &self.contact_duration)?;
+        self.dissipated.0.serialize_columns(&mut s)?;
+        s.serialize_field("initial_kinetic_energy", &self.initial_kinetic_energy)?;
+        s.serialize_field("energy_drift_max_abs", &self.energy_drift_max_abs)?;
+        s.serialize_field("energy_drift_final", &self.energy_drift_final)?;
+        s.serialize_field("energy_drift_slope", &self.energy_drift_slope)?;
+        s.serialize_field("energy_drift_fluctuation", &self.energy_drift_fluctuation)?;
+        s.serialize_field("energy_drift_unit", &self.energy_drift_unit)?;
+        s.serialize_field("energy_drift_energy_scale", &self.energy_drift_energy_scale)?;
+        s.serialize_field("energy_drift_threshold", &self.energy_drift_threshold)?;
+        s.serialize_field("energy_drift_exceeded", &self.energy_drift_exceeded)?;
+        s.end()
+    }
+}
+
+/// The channel columns of a [`RunRow`] (`dissipated_<channel>`, [`Channel::column`]), read from
+/// the flattened row.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DissipatedColumns(pub Dissipation);
+
+impl<'de> Deserialize<'de> for DissipatedColumns {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Columns;
+        impl<'de> serde::de::Visitor<'de> for Columns {
+            type Value = DissipatedColumns;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the dissipated_<channel> columns")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
+                let mut d = Dissipation::ZERO;
+                let mut seen = [false; Channel::COUNT];
+                while let Some(key) = map.next_key::<String>()? {
+                    match Channel::from_key(&key).filter(|c| c.column() == key) {
+                        Some(c) => {
+                            d[c] = map.next_value()?;
+                            seen[c.index()] = true;
+                        }
+                        None => {
+                            map.next_value::<serde::de::IgnoredAny>()?;
+                        }
+                    }
+                }
+                if let Some(c) = Channel::ALL.into_iter().find(|c| !seen[c.index()]) {
+                    return Err(serde::de::Error::missing_field(c.column()));
+                }
+                Ok(DissipatedColumns(d))
+            }
+        }
+        d.deserialize_map(Columns)
+    }
 }
 
 /// Power-law windows of the reference study's fits (Schräpler et al. 2012, MD section), m/s:
@@ -469,7 +553,8 @@ impl SweepSpec {
             let opts = RunOptions {
                 dt: c.dt,
                 skin: None,
-                parallel: false,
+                backend: Backend::Serial,
+                kernel: KernelChoice::Specialized,
             };
             Simulation::new(sys, opts).map_err(|e| at(what(), e))?;
         }
@@ -597,13 +682,12 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
         crate::engine::simulation::RunOptions {
             dt: probe.dt,
             skin: None,
-            parallel: false,
+            backend: Backend::Serial,
+            kernel: KernelChoice::Specialized,
         },
     )?;
     let start = std::time::Instant::now();
-    for _ in 0..probe_steps {
-        sim.step()?;
-    }
+    sim.advance(probe_steps)?;
     let probe_wall_s = start.elapsed().as_secs_f64();
     let rate = (monomers as f64 * probe_steps as f64) / probe_wall_s.max(1e-9);
     // the step bounds depend on the sample (body size) and the speed, not on the orientation:
@@ -874,7 +958,6 @@ fn append_row(path: &Path, row: &RunRow, header: bool) -> Result<()> {
 }
 
 fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> RunRow {
-    let d = r.dissipated;
     RunRow {
         key: key.name(),
         sample: key.sample,
@@ -899,12 +982,7 @@ fn row_of(key: &RunKey, r: &aggregate_collision::AggregateCollisionResult) -> Ru
         inter_body_broken: r.inter_body_broken,
         inter_body_peak: r.inter_body_peak,
         contact_duration: r.contact_duration,
-        dissipated_hysteresis: d.hysteresis,
-        dissipated_damping: d.damping,
-        dissipated_sliding: d.sliding,
-        dissipated_rolling: d.rolling,
-        dissipated_twisting: d.twisting,
-        dissipated_stiffness_change: d.stiffness_change,
+        dissipated: DissipatedColumns(r.dissipated),
         initial_kinetic_energy: r.initial_kinetic_energy,
         energy_drift_max_abs: r.energy_drift.max_abs,
         energy_drift_final: r.energy_drift.final_drift,
@@ -928,28 +1006,52 @@ fn eta(elapsed: f64, here: usize, remaining: usize) -> f64 {
     }
 }
 
-/// Progress of a sweep: `done` of `total` runs, `here` of them finished by this invocation.
-fn progress(done: usize, here: usize, total: usize, start: Instant, last: &str) {
-    let el = start.elapsed().as_secs_f64();
-    let eta = eta(el, here, total - done);
-    let mut err = std::io::stderr();
-    if err.is_terminal() {
-        let width = 30;
-        let fill = width * done / total.max(1);
-        let _ = write!(
-            err,
-            "\r[{}{}] {done}/{total}  {el:.0} s elapsed, ETA {eta:.0} s  {last:<40}",
-            "#".repeat(fill),
-            ".".repeat(width - fill)
-        );
-        if done == total {
-            let _ = writeln!(err);
+/// What a running sweep reports (the CLI prints it; the library does not).
+#[derive(Debug, Clone, Copy)]
+pub enum SweepReport<'a> {
+    /// A run finished: `done` of `total` runs, `here` of them by this invocation, `elapsed_s`
+    /// seconds since the start, `last` the run's key, outcome and e.
+    Progress {
+        done: usize,
+        here: usize,
+        total: usize,
+        elapsed_s: f64,
+        last: &'a str,
+    },
+    /// A run's energy budget drifted beyond the threshold (not refused: no `--strict`).
+    Warning(&'a str),
+}
+
+impl SweepReport<'_> {
+    /// The text to write to a terminal (`terminal`: a bar rewritten in place, newline at the
+    /// end) or a log (one line, newline included).
+    pub fn text(&self, terminal: bool) -> String {
+        match *self {
+            SweepReport::Warning(w) => format!("{w}\n"),
+            SweepReport::Progress {
+                done,
+                here,
+                total,
+                elapsed_s: el,
+                last,
+            } => {
+                let eta = eta(el, here, total - done);
+                if terminal {
+                    let width = 30;
+                    let fill = width * done / total.max(1);
+                    format!(
+                        "\r[{}{}] {done}/{total}  {el:.0} s elapsed, ETA {eta:.0} s  {last:<40}{}",
+                        "#".repeat(fill),
+                        ".".repeat(width - fill),
+                        if done == total { "\n" } else { "" }
+                    )
+                } else {
+                    format!(
+                        "sweep: {done}/{total} runs, {el:.0} s elapsed, ETA {eta:.0} s ({last})\n"
+                    )
+                }
+            }
         }
-    } else {
-        let _ = writeln!(
-            err,
-            "sweep: {done}/{total} runs, {el:.0} s elapsed, ETA {eta:.0} s ({last})"
-        );
     }
 }
 
@@ -959,7 +1061,12 @@ fn progress(done: usize, here: usize, total: usize, start: Instant, last: &str) 
 /// the spec ([`SweepSpec::check`]), that an existing log is resumed with the spec that wrote it
 /// (a log without `spec.toml` next to it is refused) and that every logged row is a run of this
 /// spec and shard.
-pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunRow>> {
+pub fn run(
+    spec: &SweepSpec,
+    out: &Path,
+    opts: &SweepOptions,
+    report: &(dyn Fn(&SweepReport<'_>) + Sync),
+) -> Result<Vec<RunRow>> {
     if opts.jobs == 0 {
         return Err(Error::param(
             "--jobs",
@@ -1058,7 +1165,7 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
             e => e,
         })?;
         if let Some(w) = r.energy_drift.warning(&format!("sweep run {}", key.name())) {
-            eprintln!("{w}");
+            report(&SweepReport::Warning(&w));
         }
         write_csv(
             &channels_dir.join(format!("{}.csv", key.name())),
@@ -1070,13 +1177,13 @@ pub fn run(spec: &SweepSpec, out: &Path, opts: &SweepOptions) -> Result<Vec<RunR
         g.2 = false;
         g.0 += 1;
         g.1 += 1;
-        progress(
-            g.0,
-            g.1,
+        report(&SweepReport::Progress {
+            done: g.0,
+            here: g.1,
             total,
-            start,
-            &format!("{} {} e={:.3}", key.name(), row.outcome, row.e),
-        );
+            elapsed_s: start.elapsed().as_secs_f64(),
+            last: &format!("{} {} e={:.3}", key.name(), row.outcome, row.e),
+        });
         Ok(())
     };
     let jobs = opts.jobs;
@@ -1150,7 +1257,7 @@ pub fn finish(
     Ok(rows)
 }
 
-fn read_channels(path: &Path) -> Result<Vec<(f64, [f64; 6])>> {
+fn read_channels(path: &Path) -> Result<Vec<(f64, [f64; Channel::COUNT])>> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut rd = csv::Reader::from_reader(text.as_bytes());
     let mut out = vec![];
@@ -1164,7 +1271,7 @@ fn read_channels(path: &Path) -> Result<Vec<(f64, [f64; 6])>> {
                 .and_then(|s| s.parse::<f64>().ok())
                 .unwrap_or(f64::NAN)
         };
-        out.push((g(0), [g(2), g(3), g(4), g(5), g(6), g(7)]));
+        out.push((g(0), Channel::ALL.map(|c| g(2 + c.index()))));
     }
     Ok(out)
 }
@@ -1321,18 +1428,10 @@ fn plot_outcomes(summary: &[SummaryRow]) -> Plot {
     }
 }
 
-fn plot_channels(key: &str, samples: &[(f64, [f64; 6])]) -> Plot {
-    let names = [
-        "hysteresis",
-        "damping",
-        "sliding",
-        "rolling",
-        "twisting",
-        "stiffness change",
-    ];
-    let series = names
+fn plot_channels(key: &str, samples: &[(f64, [f64; Channel::COUNT])]) -> Plot {
+    let series = Channel::ALL
         .iter()
-        .enumerate()
+        .map(|c| (c.index(), c.label()))
         .filter(|(k, _)| samples.iter().any(|s| s.1[*k] != 0.0))
         .map(|(k, n)| Series {
             name: n.to_string(),
@@ -1522,6 +1621,51 @@ mod tests {
         assert!(h.starts_with("key,sample,orientation,velocity_index,velocity,"));
         assert!(h.ends_with(",energy_drift_exceeded\n"));
         assert_eq!(h.matches('\n').count(), 1);
+    }
+
+    /// Issue 11 item 5: the channel columns come from the one channel list; the header of
+    /// runs.csv / runs.log.csv is the one of earlier builds, and a row reads back as written.
+    #[test]
+    fn run_row_columns_are_unchanged_and_round_trip() {
+        let h = String::from_utf8(log_header()).unwrap();
+        assert_eq!(
+            h,
+            "key,sample,orientation,velocity_index,velocity,outcome,e_v,e,v_eff,n_projectile,\
+             n_target,largest_fragment,second_fragment,fragments,steps,time,stopped_by,time_cap,\
+             settle_time,inter_body_made,inter_body_broken,inter_body_peak,contact_duration,\
+             dissipated_hysteresis,dissipated_damping,dissipated_sliding,dissipated_rolling,\
+             dissipated_twisting,dissipated_stiffness_change,initial_kinetic_energy,\
+             energy_drift_max_abs,energy_drift_final,energy_drift_slope,\
+             energy_drift_fluctuation,energy_drift_unit,energy_drift_energy_scale,\
+             energy_drift_threshold,energy_drift_exceeded\n"
+        );
+        let row = RunRow {
+            key: "s0-o1-v2".into(),
+            outcome: "bounce".into(),
+            e_v: f64::NAN,
+            dissipated: DissipatedColumns(Dissipation::from_array([
+                1.5e-15, 2.0, -3.25e-17, 0.0, 7.0, 1e-300,
+            ])),
+            energy_drift_unit: "K0".into(),
+            energy_drift_exceeded: true,
+            ..Default::default()
+        };
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(&row).unwrap();
+        let text = w.into_inner().unwrap();
+        let back: Vec<RunRow> = csv::Reader::from_reader(text.as_slice())
+            .deserialize()
+            .collect::<std::result::Result<_, _>>()
+            .unwrap();
+        assert_eq!(back.len(), 1);
+        assert!(back[0].e_v.is_nan());
+        assert_eq!(
+            RunRow {
+                e_v: 0.0,
+                ..back[0].clone()
+            },
+            RunRow { e_v: 0.0, ..row }
+        );
     }
 
     /// Issue 13 item 4: a sweep speed above 0.1 × the sound speed is refused at parse time,

@@ -32,7 +32,8 @@ use super::liggghts::{write_liggghts_deck, LiggghtsDeck, LiggghtsDeckOptions};
 use super::parse::DeckOutput;
 use super::run::{find_program, Code, CodeRun, RunOptions};
 use crate::engine::observe::centre_of_mass;
-use crate::engine::simulation::{RunOptions as SimOptions, Simulation};
+use crate::engine::pipeline::{EachStep, Stop};
+use crate::engine::simulation::{Backend, RunOptions as SimOptions, Simulation};
 use crate::scene::Scene;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -242,9 +243,8 @@ pub fn engine_trace(scene: &Scene, print_every: u64, torques: bool) -> Result<En
     let mut sim = Simulation::new(
         scene.build_system(),
         SimOptions {
-            dt,
             skin: scene.run.skin,
-            parallel: false,
+            ..SimOptions::new(dt, Backend::Serial)
         },
     )?;
     let nb = scene.bodies.len();
@@ -296,13 +296,13 @@ pub fn engine_trace(scene: &Scene, print_every: u64, torques: bool) -> Result<En
         }
     };
     track(&sim);
-    while sim.step < steps {
-        sim.step()?;
-        track(&sim);
-        if sim.step % print_every == 0 || sim.step == steps {
-            rows.push(row(&sim));
+    let mut record = EachStep(|sim: &Simulation| {
+        track(sim);
+        if sim.step.is_multiple_of(print_every) || sim.step == steps {
+            rows.push(row(sim));
         }
-    }
+    });
+    sim.run_until(Stop::Steps(steps), &mut [&mut record])?;
     let mut end = BTreeMap::new();
     end.insert("steps".to_string(), steps as f64);
     if na == 2 {

@@ -293,6 +293,32 @@ impl Dump {
     }
 }
 
+/// Observer of the run loop writing a frame of `dump` every `every` steps
+/// ([`crate::engine::pipeline`]); the caller writes the final frame and finishes the file.
+pub struct Frames<'a> {
+    dump: &'a mut Dump,
+    every: u64,
+}
+
+impl<'a> Frames<'a> {
+    /// Frames every `every` (>= 1) steps.
+    pub fn new(dump: &'a mut Dump, every: u64) -> Self {
+        Frames { dump, every }
+    }
+}
+
+impl crate::engine::pipeline::Observer for Frames<'_> {
+    fn on_step(
+        &mut self,
+        sim: &crate::engine::simulation::Simulation,
+    ) -> Result<crate::engine::pipeline::Control> {
+        if sim.step.is_multiple_of(self.every) {
+            self.dump.frame(&sim.system.particles, sim.step, sim.time)?;
+        }
+        Ok(crate::engine::pipeline::Control::Continue)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -29,19 +29,18 @@
 //! scene that differs in its particles, material and model, or run settings is refused, naming
 //! what differs.
 
+use super::EnergyRow;
 use crate::contact::{History, HistoryLayout, TnState};
 use crate::engine::contact_list::ContactList;
 use crate::engine::forces::StepTotals;
 use crate::engine::neighbor::NeighborList;
-use crate::engine::observe::{Dissipation, EnergyBudget};
+use crate::engine::observe::{Channel, Dissipation, EnergyBudget};
 use crate::engine::simulation::Simulation;
 use crate::engine::system::System;
-use crate::experiment::run::EnergyRow;
 use crate::scene::Scene;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
-use thiserror::Error;
 
 /// Version of the checkpoint format written and read by this build.
 pub const FORMAT_VERSION: u32 = 1;
@@ -56,44 +55,7 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 const HEADER: usize = 8 + 4 + 8;
 const TRAILER: usize = 8;
 
-/// Errors of reading, checking and writing checkpoints; each names the file.
-#[derive(Debug, Error)]
-pub enum CheckpointError {
-    /// The file could not be read or written.
-    #[error("checkpoint {path}: {error}")]
-    Io {
-        path: PathBuf,
-        error: std::io::Error,
-    },
-    /// The file is not a readable checkpoint of this format version (truncated, corrupt,
-    /// another version, another dustmd version, inconsistent content).
-    #[error("checkpoint {path}: {message}")]
-    Invalid { path: PathBuf, message: String },
-    /// The checkpoint was written for another scene.
-    #[error(
-        "checkpoint {path} was written for the scene {}, not for {}: they differ in {} \
-         (checkpoint: {}; {}: {}); restart with the scene the checkpoint was written for",
-        .detail.written_for, .detail.scene, .detail.what, .detail.checkpoint, .detail.scene, .detail.current
-    )]
-    SceneMismatch {
-        path: PathBuf,
-        detail: Box<Mismatch>,
-    },
-}
-
-/// What differs between a checkpoint and the scene of a restart.
-#[derive(Debug)]
-pub struct Mismatch {
-    /// Scene the checkpoint was written for (as named then).
-    pub written_for: String,
-    /// Scene of the restart.
-    pub scene: String,
-    /// The differing part of the scene.
-    pub what: &'static str,
-    /// Its value (or hash) in the checkpoint and in the scene.
-    pub checkpoint: String,
-    pub current: String,
-}
+pub use crate::error::{CheckpointError, Mismatch};
 
 fn invalid(path: &Path, message: impl Into<String>) -> CheckpointError {
     CheckpointError::Invalid {
@@ -478,40 +440,24 @@ impl Persist for TnState {
     }
 }
 
+/// The channels in [`Channel::ALL`] order, then the legacy `cap` slot of format 1 (always 0;
+/// see [`crate::channel`]).
 impl Persist for Dissipation {
-    const SIZE: usize = 7 * 8;
+    const SIZE: usize = (Channel::COUNT + 1) * 8;
     fn put(&self, w: &mut Writer) {
-        let Dissipation {
-            hysteresis,
-            damping,
-            sliding,
-            rolling,
-            twisting,
-            stiffness_change,
-            cap,
-        } = *self;
-        for x in [
-            hysteresis,
-            damping,
-            sliding,
-            rolling,
-            twisting,
-            stiffness_change,
-            cap,
-        ] {
+        for x in self.to_array() {
             w.f64(x);
         }
+        w.f64(0.0);
     }
     fn get(r: &mut Reader<'_>, what: &str) -> Decoded<Self> {
-        Ok(Dissipation {
-            hysteresis: r.f64(what)?,
-            damping: r.f64(what)?,
-            sliding: r.f64(what)?,
-            rolling: r.f64(what)?,
-            twisting: r.f64(what)?,
-            stiffness_change: r.f64(what)?,
-            cap: r.f64(what)?,
-        })
+        let mut d = Dissipation::ZERO;
+        for c in Channel::ALL {
+            d[c] = r.f64(what)?;
+        }
+        // the legacy `cap` slot: no kernel ever booked into it
+        r.f64(what)?;
+        Ok(d)
     }
 }
 
@@ -547,39 +493,23 @@ impl Persist for EnergyBudget {
 }
 
 impl Persist for StepTotals {
-    const SIZE: usize = 11 * 8 + 3 * 4;
+    const SIZE: usize = 4 * 8 + Dissipation::SIZE + 3 * 4;
     fn put(&self, w: &mut Writer) {
         let StepTotals {
             stored_normal,
             stored_springs,
-            hysteresis,
-            damping,
-            sliding,
-            rolling,
-            twisting,
-            stiffness_change,
-            cap,
+            dissipated,
             max_tension,
             max_overlap,
             made,
             broken,
             active,
         } = *self;
-        for x in [
-            stored_normal,
-            stored_springs,
-            hysteresis,
-            damping,
-            sliding,
-            rolling,
-            twisting,
-            stiffness_change,
-            cap,
-            max_tension,
-            max_overlap,
-        ] {
-            w.f64(x);
-        }
+        w.f64(stored_normal);
+        w.f64(stored_springs);
+        w.put(&dissipated);
+        w.f64(max_tension);
+        w.f64(max_overlap);
         for x in [made, broken, active] {
             w.u32(x);
         }
@@ -588,13 +518,7 @@ impl Persist for StepTotals {
         Ok(StepTotals {
             stored_normal: r.f64(what)?,
             stored_springs: r.f64(what)?,
-            hysteresis: r.f64(what)?,
-            damping: r.f64(what)?,
-            sliding: r.f64(what)?,
-            rolling: r.f64(what)?,
-            twisting: r.f64(what)?,
-            stiffness_change: r.f64(what)?,
-            cap: r.f64(what)?,
+            dissipated: r.get(what)?,
             max_tension: r.f64(what)?,
             max_overlap: r.f64(what)?,
             made: r.u32(what)?,
@@ -605,7 +529,7 @@ impl Persist for StepTotals {
 }
 
 impl Persist for EnergyRow {
-    const SIZE: usize = 8 + 13 * 8 + 4;
+    const SIZE: usize = 8 + 5 * 8 + Dissipation::SIZE + 8 + 4;
     fn put(&self, w: &mut Writer) {
         let EnergyRow {
             step,
@@ -614,13 +538,7 @@ impl Persist for EnergyRow {
             kinetic_rotation,
             stored_normal,
             stored_springs,
-            dissipated_hysteresis,
-            dissipated_damping,
-            dissipated_sliding,
-            dissipated_rolling,
-            dissipated_twisting,
-            dissipated_stiffness_change,
-            dissipated_cap,
+            dissipated,
             total,
             contacts,
         } = *self;
@@ -631,17 +549,11 @@ impl Persist for EnergyRow {
             kinetic_rotation,
             stored_normal,
             stored_springs,
-            dissipated_hysteresis,
-            dissipated_damping,
-            dissipated_sliding,
-            dissipated_rolling,
-            dissipated_twisting,
-            dissipated_stiffness_change,
-            dissipated_cap,
-            total,
         ] {
             w.f64(x);
         }
+        w.put(&dissipated);
+        w.f64(total);
         w.u32(contacts);
     }
     fn get(r: &mut Reader<'_>, what: &str) -> Decoded<Self> {
@@ -652,13 +564,7 @@ impl Persist for EnergyRow {
             kinetic_rotation: r.f64(what)?,
             stored_normal: r.f64(what)?,
             stored_springs: r.f64(what)?,
-            dissipated_hysteresis: r.f64(what)?,
-            dissipated_damping: r.f64(what)?,
-            dissipated_sliding: r.f64(what)?,
-            dissipated_rolling: r.f64(what)?,
-            dissipated_twisting: r.f64(what)?,
-            dissipated_stiffness_change: r.f64(what)?,
-            dissipated_cap: r.f64(what)?,
+            dissipated: r.get(what)?,
             total: r.f64(what)?,
             contacts: r.u32(what)?,
         })
@@ -730,22 +636,22 @@ impl Persist for History {
 }
 
 /// The bits of every field of a budget.
-fn budget_bits(e: &EnergyBudget) -> [u64; 11] {
-    let d = &e.dissipated;
-    [
-        e.kinetic_translation,
-        e.kinetic_rotation,
-        e.stored_normal,
-        e.stored_springs,
-        d.hysteresis,
-        d.damping,
-        d.sliding,
-        d.rolling,
-        d.twisting,
-        d.stiffness_change,
-        d.cap,
-    ]
-    .map(f64::to_bits)
+fn budget_bits(e: &EnergyBudget) -> [u64; 4 + Channel::COUNT] {
+    let d = e.dissipated.to_array();
+    let mut bits = [0; 4 + Channel::COUNT];
+    for (b, x) in bits.iter_mut().zip(
+        [
+            e.kinetic_translation,
+            e.kinetic_rotation,
+            e.stored_normal,
+            e.stored_springs,
+        ]
+        .into_iter()
+        .chain(d),
+    ) {
+        *b = x.to_bits();
+    }
+    bits
 }
 
 // ------------------------------------------------------------------------- the file
