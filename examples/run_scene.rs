@@ -19,7 +19,7 @@ fn main() -> dustmd::Result<()> {
     // errors name the file, the key and the valid range
     let scene = Scene::from_file(&path)?;
     // serial force pass, no progress lines on stderr
-    let r = run::run_scene(&scene, false, false)?;
+    let r = run::run_scene(&scene, false, None)?;
     let s = &r.summary;
     println!(
         "{}: {} particles, {} steps of {:.3e} s, stopped by {}",

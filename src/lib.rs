@@ -37,7 +37,7 @@
 //! hold_steps = 100
 //! "#;
 //! let scene = Scene::from_str(text, std::path::Path::new("headon.toml"))?;
-//! let r = run::run_scene(&scene, false, false)?;
+//! let r = run::run_scene(&scene, false, None)?;
 //! let s = &r.summary;
 //! assert_eq!(s.stopped_by, "separated");
 //! assert_eq!((s.contacts_made, s.contacts_broken), (1, 1));
@@ -83,6 +83,7 @@
 //! ```
 
 pub mod aggregate;
+pub mod channel;
 pub mod contact;
 pub mod engine;
 pub mod error;
@@ -90,6 +91,7 @@ pub mod experiment;
 pub mod fragments;
 pub mod harness;
 pub mod material;
+pub mod mem;
 pub mod output;
 pub mod preset;
 pub mod scene;

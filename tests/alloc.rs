@@ -5,7 +5,7 @@
 mod common;
 
 use common::elastic_ball;
-use dustmd::engine::simulation::{RunOptions, Simulation};
+use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::experiment::bench::effect_configs;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -97,7 +97,8 @@ fn sim(row: usize, parallel: bool) -> Simulation {
         RunOptions {
             dt: 5e-11,
             skin: None,
-            parallel,
+            backend: Backend::from_parallel(parallel),
+            kernel: KernelChoice::Specialized,
         },
     )
     .unwrap()

@@ -4,6 +4,7 @@ use super::args::{dump_options, DetachArg, DumpFormatArg, LengthUnitArg};
 use anyhow::{bail, Context};
 use clap::ValueEnum;
 use dustmd::aggregate;
+use dustmd::channel::Channel;
 use dustmd::contact::TnVariant;
 use dustmd::experiment::collide::{
     self, ClosedForm, Family, ModelChoice, MonomerCollision, NormalLaw,
@@ -306,7 +307,7 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
             let d = r.dissipated;
             println!(
                 "dissipated (J)     hysteresis {:.3e}, damping {:.3e}, sliding {:.3e}, rolling {:.3e}, twisting {:.3e}",
-                d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting
+                d[Channel::Hysteresis], d[Channel::Damping], d[Channel::Sliding], d[Channel::Rolling], d[Channel::Twisting]
             );
             println!(
                 "energy budget      K0 = {:.4e} J, max |E(t)-E(0)| {:.2e} K0, final {:.2e} K0; wall {:.1} s",
@@ -350,7 +351,7 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
         let d = r.dissipated;
         println!(
             "dissipated         hysteresis {:.4e} J, damping {:.4e} J, sliding {:.4e} J, rolling {:.4e} J, twisting {:.4e} J, stiffness change {:.4e} J",
-            d.hysteresis, d.damping, d.sliding, d.rolling, d.twisting, d.stiffness_change
+            d[Channel::Hysteresis], d[Channel::Damping], d[Channel::Sliding], d[Channel::Rolling], d[Channel::Twisting], d[Channel::StiffnessChange]
         );
         let d = &r.energy_drift;
         println!(

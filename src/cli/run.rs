@@ -76,7 +76,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<ExitCode> {
         bail!("--dump-every 0: the steps between frames must be >= 1");
     }
     let sc = Scene::from_file(&scene)?;
-    let checkpoint_path = out.join(dustmd::engine::checkpoint::FILE_NAME);
+    let checkpoint_path = out.join(dustmd::experiment::run::checkpoint::FILE_NAME);
     let dump_options = dump_options(dump_format, length_unit);
     let dump = dump_every.map(|every| output::dump::DumpTarget {
         path: out.join(dump_options.format.run_file_name()),
@@ -87,12 +87,13 @@ pub fn execute(args: RunArgs) -> anyhow::Result<ExitCode> {
         .num_threads(threads.max(1))
         .build()
         .context("building the thread pool")?;
+    let mut print_line = |line: &str| eprintln!("{line}");
     let res = pool
         .install(|| {
             run::run_scene_with(
                 &sc,
                 threads > 1,
-                !json,
+                if json { None } else { Some(&mut print_line) },
                 dump.as_ref(),
                 run::Checkpoints {
                     every: checkpoint_every.map(|n| (checkpoint_path.as_path(), n)),

@@ -140,7 +140,12 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
                 jobs,
                 strict,
             };
-            let rows = sweep::run(&spec, &out, &opts)?;
+            let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+            let print = |r: &sweep::SweepReport<'_>| {
+                use std::io::Write;
+                let _ = std::io::stderr().write_all(r.text(terminal).as_bytes());
+            };
+            let rows = sweep::run(&spec, &out, &opts, &print)?;
             (rows, spec, out, shard.is_none())
         }
     };
