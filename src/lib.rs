@@ -16,6 +16,7 @@ pub mod experiment;
 pub mod fragments;
 pub mod harness;
 pub mod material;
+pub mod mem;
 pub mod output;
 pub mod preset;
 pub mod scene;

@@ -133,27 +133,6 @@ impl Material {
             ))
         }
     }
-
-    /// Check that the material suits the model's normal law: JKR needs adhesion, γ > 0 (a
-    /// contact without adhesion is Hertz). `Err((field, message, valid))`.
-    pub fn check_for_model(
-        &self,
-        model: &crate::contact::ContactModel,
-    ) -> Result<(), (&'static str, String, &'static str)> {
-        if matches!(model.normal, crate::contact::Normal::Jkr { .. })
-            && (self.surface_energy.is_nan() || self.surface_energy <= 0.0)
-        {
-            return Err((
-                "surface_energy",
-                format!(
-                    "{} J/m^2 with the JKR normal law (no pull-off force, no equilibrium)",
-                    self.surface_energy
-                ),
-                "gamma > 0 J/m^2 for JKR (use the hertz normal law for contacts without adhesion)",
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// Fraction of the sound speed `sqrt(E/ρ)` above which a speed is refused ([`Material::max_speed`]).

@@ -1,7 +1,7 @@
 //! Model presets: a material plus a filled contact model, every value overridable in a scene.
 
 use crate::contact::{
-    ContactModel, Damping, Detach, Normal, Rolling, Sliding, TwistShear, Twisting,
+    ContactModel, Damping, Detach, JkrNormal, Normal, Rolling, Sliding, TwistShear, Twisting,
 };
 use crate::material::{Material, PairProperties};
 
@@ -54,9 +54,9 @@ pub fn seizinger_silicate() -> Preset {
 fn seizinger_model(material: &Material) -> ContactModel {
     let p = PairProperties::same(material);
     ContactModel {
-        normal: Normal::Jkr {
+        normal: Normal::Jkr(JkrNormal {
             detach: Detach::Displacement,
-        },
+        }),
         damping: Damping::Viscoelastic {
             eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, material.poisson_ratio),
         },
@@ -84,9 +84,9 @@ fn lammps_model(material: &Material) -> ContactModel {
     let p = PairProperties::same(material);
     let fc = 3.0 * std::f64::consts::PI * p.surface_energy * p.reduced_radius;
     ContactModel {
-        normal: Normal::Jkr {
+        normal: Normal::Jkr(JkrNormal {
             detach: Detach::Force,
-        },
+        }),
         damping: Damping::None,
         sliding: Some(Sliding::Mindlin {
             stiffness: None,

@@ -26,9 +26,10 @@
 //! steps = 10000
 //! ```
 
+use crate::contact::normal::SpecReader;
 use crate::contact::{
-    ContactModel, Damping, Detach, Normal, Rolling, Sliding, ThorntonNing, TnVariant, TwistShear,
-    Twisting, YieldLimit,
+    ContactModel, Damping, Detach, Normal, ParticleType, ResolvedModel, Rolling, Sliding,
+    TwistShear, Twisting,
 };
 use crate::error::{Error, Result};
 use crate::material::{Material, PairProperties};
@@ -429,11 +430,7 @@ impl Scene {
     pub fn time_step(&self) -> f64 {
         match self.run.dt {
             TimeStep::Fixed(dt) => dt,
-            TimeStep::Auto { fraction } => {
-                let sys = self.build_system();
-                let (limit, _) = crate::engine::simulation::dt_limit(&sys);
-                limit / crate::theory::DT_LIMIT_FRACTION * fraction
-            }
+            TimeStep::Auto { fraction } => self.resolve_model().fastest_period() * fraction,
         }
     }
 
@@ -458,12 +455,12 @@ impl Scene {
         ids
     }
 
-    /// Build the particle system (types: one per distinct radius).
-    pub fn build_system(&self) -> crate::engine::system::System {
-        use crate::engine::system::{ParticleSpec, ParticleType, System};
+    /// Particle types (one per distinct body radius, in order of first use) and the type of
+    /// each body.
+    fn particle_types(&self) -> (Vec<ParticleType>, Vec<usize>) {
         let mut types: Vec<ParticleType> = vec![];
-        let mut specs = vec![];
-        for (b, body) in self.bodies.iter().enumerate() {
+        let mut of_body = Vec::with_capacity(self.bodies.len());
+        for body in &self.bodies {
             let kind = match types.iter().position(|t| t.radius == body.radius) {
                 Some(k) => k,
                 None => {
@@ -474,6 +471,30 @@ impl Scene {
                     types.len() - 1
                 }
             };
+            of_body.push(kind);
+        }
+        (types, of_body)
+    }
+
+    /// The scene's contact model resolved over its particle types: periods, time-step limit,
+    /// break distance and skin without building the particles.
+    pub fn resolve_model(&self) -> ResolvedModel {
+        ResolvedModel::new(vec![self.material], self.particle_types().0, self.model)
+    }
+
+    /// Neighbour skin (m): `run.skin`, or the engine default (0.1 × smallest radius, at least
+    /// 4 × the largest break distance).
+    pub fn skin(&self) -> f64 {
+        self.resolve_model().skin(self.run.skin)
+    }
+
+    /// Build the particle system (types: one per distinct radius).
+    pub fn build_system(&self) -> crate::engine::system::System {
+        use crate::engine::system::{ParticleSpec, System};
+        let (types, of_body) = self.particle_types();
+        let mut specs = vec![];
+        for (b, body) in self.bodies.iter().enumerate() {
+            let kind = of_body[b];
             let n = body.monomers.len() as f64;
             let com = body.monomers.iter().fold(Vector3::zeros(), |a, x| a + x) / n;
             for (m, x) in body.monomers.iter().enumerate() {
@@ -496,7 +517,10 @@ impl Scene {
                 });
             }
         }
-        System::new(vec![self.material], types, self.model, &specs)
+        System::from_model(
+            ResolvedModel::new(vec![self.material], types, self.model),
+            &specs,
+        )
     }
 
     /// Reduced properties of two default monomers of the scene's material.
@@ -538,7 +562,7 @@ fn material_and_model(c: &Ctx, doc: &Table) -> Result<(Material, ContactModel)> 
             "see the README, scene format",
         ));
     }
-    if let Err((field, msg, valid)) = material.check_for_model(&model) {
+    if let Err((field, msg, valid)) = model.check_material(&material) {
         return Err(c.value_err(&join("material", field), msg, valid));
     }
     Ok((material, model))
@@ -636,29 +660,10 @@ fn parse_model(
     let mut model = base;
     if let Some(t) = c.table("model", m, "normal")? {
         let p = "model.normal";
-        let kind = c.kind(p, t, &["jkr", "hertz", "thornton_ning"])?;
-        model.normal = match kind {
-            "jkr" => {
-                c.known(p, t, &["kind", "detach"])?;
-                let detach = match c.str_opt(p, t, "detach")? {
-                    None | Some("displacement") => Detach::Displacement,
-                    Some("force") => Detach::Force,
-                    Some(o) => {
-                        return Err(c.value_err(
-                            &join(p, "detach"),
-                            format!("unknown detach rule `{o}`"),
-                            "\"displacement\" (break at -delta_c) or \"force\" (LAMMPS, break at -delta_po)",
-                        ))
-                    }
-                };
-                Normal::Jkr { detach }
-            }
-            "thornton_ning" => parse_thornton_ning(c, t, material)?,
-            _ => {
-                c.known(p, t, &["kind"])?;
-                Normal::Hertz
-            }
-        };
+        let kind = c.kind(p, t, Normal::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.normal = Normal::parse(kind, &reader, material)
+            .expect("`kind` was checked against Normal::KINDS")?;
     }
     if let Some(t) = c.table("model", m, "damping")? {
         let p = "model.damping";
@@ -804,66 +809,37 @@ fn parse_model(
     Ok(model)
 }
 
-/// `normal = { kind = "thornton_ning", variant = "textbook"|"liggghts", yield_stress | yield_ratio }`.
-fn parse_thornton_ning(c: &Ctx, t: &Table, material: &Material) -> Result<Normal> {
-    let p = "model.normal";
-    c.known(p, t, &["kind", "variant", "yield_stress", "yield_ratio"])?;
-    let variant = match c.str_opt(p, t, "variant")? {
-        None | Some("textbook") => TnVariant::Textbook,
-        Some("liggghts") => TnVariant::Liggghts,
-        Some(o) => {
-            return Err(c.value_err(
-                &join(p, "variant"),
-                format!("unknown variant `{o}`"),
-                "\"textbook\" (Thornton & Ning 1998, no adhesion; default) or \"liggghts\" (LIGGGHTS 3.8 model thornton_ning)",
-            ))
-        }
-    };
-    let stress = c.f64_in(
-        p,
-        t,
-        "yield_stress",
-        positive,
-        "> 0 Pa (limiting contact pressure p_y)",
-    )?;
-    let ratio = c.f64_in(
-        p,
-        t,
-        "yield_ratio",
-        crate::contact::thornton_ning::yield_ratio_is_valid,
-        "0 < yield_ratio <= 1 (a_y = ratio r_i)",
-    )?;
-    let yield_limit = match (stress, ratio) {
-        (Some(s), None) => YieldLimit::Stress(s),
-        (None, Some(q)) => YieldLimit::Ratio(q),
-        _ => {
-            return Err(c.value_err(
-                p,
-                "give exactly one of `yield_stress` and `yield_ratio`",
-                "yield_stress (Pa, p_y) or yield_ratio (a_y/r_i, 0 < ratio <= 1)",
-            ))
-        }
-    };
-    if variant == TnVariant::Liggghts && stress.is_some() {
-        return Err(c.value_err(
-            &join(p, "yield_stress"),
-            "the liggghts variant takes a yield ratio, as LIGGGHTS coefficientYieldRatio",
-            "yield_ratio (a_y = ratio r_i, 0 < ratio <= 1)",
-        ));
+/// A `[model.<slot>]` table seen by a slot's own parser ([`SpecReader`]): errors name the
+/// file and the key path.
+struct TableReader<'a> {
+    c: &'a Ctx<'a>,
+    prefix: &'a str,
+    t: &'a Table,
+}
+
+impl SpecReader for TableReader<'_> {
+    type Error = Error;
+
+    fn known(&self, allowed: &[&str]) -> Result<()> {
+        self.c.known(self.prefix, self.t, allowed)
     }
-    let tn = ThorntonNing::new(variant, yield_limit, &PairProperties::same(material));
-    if let Err(m) = tn.check() {
-        let key = if stress.is_some() {
-            "yield_stress"
+
+    fn str_opt(&self, key: &str) -> Result<Option<&str>> {
+        self.c.str_opt(self.prefix, self.t, key)
+    }
+
+    fn f64_in(&self, key: &str, ok: fn(f64) -> bool, valid: &str) -> Result<Option<f64>> {
+        self.c.f64_in(self.prefix, self.t, key, ok, valid)
+    }
+
+    fn error(&self, key: &str, message: String, valid: &str) -> Error {
+        let path = if key.is_empty() {
+            self.prefix.to_string()
         } else {
-            "yield_ratio"
+            join(self.prefix, key)
         };
-        return Err(c.value_err(&join(p, key), m, "a yield limit giving p_y > 0"));
+        self.c.value_err(&path, message, valid)
     }
-    Ok(Normal::ThorntonNing {
-        variant,
-        yield_limit,
-    })
 }
 
 fn parse_bodies(c: &Ctx, doc: &Table, material: &Material) -> Result<Vec<Body>> {

@@ -33,7 +33,7 @@ fn case(motion_i: &str, motion_j: &str) -> Case {
         },
     )
     .unwrap();
-    let p = sim.system.pair_params[0];
+    let p = sim.system.model.pairs[0];
     let overlap = 1.2e-6 - x2;
     Case {
         fc: p.jkr.pull_off_force,

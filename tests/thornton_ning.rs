@@ -16,10 +16,10 @@ use std::path::{Path, PathBuf};
 
 fn tn_model(variant: TnVariant, ratio: f64) -> ContactModel {
     let mut m = ContactModel::jkr(Detach::Displacement);
-    m.normal = Normal::ThorntonNing {
+    m.normal = Normal::ThorntonNing(dustmd::contact::TnNormal {
         variant,
         yield_limit: YieldLimit::Ratio(ratio),
-    };
+    });
     m
 }
 
@@ -573,10 +573,10 @@ fn scene_errors_name_key_and_range() {
     );
     assert_eq!(
         sc.model.normal,
-        Normal::ThorntonNing {
+        Normal::ThorntonNing(dustmd::contact::TnNormal {
             variant: TnVariant::Textbook,
             yield_limit: YieldLimit::Stress(1.06e9)
-        }
+        })
     );
     assert!(sc.model.history_layout().normal);
     assert!(!ContactModel::jkr(Detach::Force).history_layout().normal);

@@ -4,7 +4,9 @@
 use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
 use dustmd::aggregate;
-use dustmd::contact::{ContactModel, Damping, Detach, Normal, TnVariant, YieldLimit};
+use dustmd::contact::{
+    ContactModel, Damping, Detach, HertzNormal, JkrNormal, Normal, TnNormal, TnVariant, YieldLimit,
+};
 use dustmd::experiment::collide::{self, MonomerCollision};
 use dustmd::experiment::run;
 use dustmd::harness;
@@ -726,8 +728,8 @@ fn collide_normal(
             );
         }
         return Ok(match normal {
-            NormalArg::Hertz => Normal::Hertz,
-            _ => Normal::Jkr { detach },
+            NormalArg::Hertz => Normal::Hertz(HertzNormal),
+            _ => Normal::Jkr(JkrNormal { detach }),
         });
     }
     let variant = match tn_variant.unwrap_or(TnVariantArg::Textbook) {
@@ -741,10 +743,10 @@ fn collide_normal(
             "--normal thornton-ning needs exactly one of --yield-ratio (a_y/r, 0 < ratio <= 1) and --yield-stress (p_y in Pa, textbook only)"
         ),
     };
-    Ok(Normal::ThorntonNing {
+    Ok(Normal::ThorntonNing(TnNormal {
         variant,
         yield_limit,
-    })
+    }))
 }
 
 fn parse_damping(s: &str, material: &Material) -> anyhow::Result<Damping> {
@@ -983,7 +985,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 ModelArg::Lammps => preset::lammps_silica().model_for(&material),
             };
             let family_detach = match model.normal {
-                Normal::Jkr { detach } => detach,
+                Normal::Jkr(JkrNormal { detach }) => detach,
                 _ => Detach::Displacement,
             };
             let detach = match detach {
@@ -998,7 +1000,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 yield_ratio,
                 yield_stress,
             )?;
-            if let Err((_, msg, valid)) = material.check_for_model(&model) {
+            if let Err((_, msg, valid)) = model.check_material(&material) {
                 bail!("--surface-energy {msg} (valid: {valid})");
             }
             if let Some(d) = &damping {
@@ -1162,12 +1164,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
                 let tn_closed_form = matches!(
                     model.normal,
-                    Normal::ThorntonNing {
+                    Normal::ThorntonNing(TnNormal {
                         variant: TnVariant::Textbook,
                         ..
-                    }
+                    })
                 );
-                if let Normal::ThorntonNing { variant, .. } = model.normal {
+                if let Normal::ThorntonNing(TnNormal { variant, .. }) = model.normal {
                     let props = PairProperties::same(&material);
                     let p = dustmd::contact::PairParams::new(props, material.poisson_ratio, &model);
                     let tn = p.thornton_ning;

@@ -1,7 +1,58 @@
 //! Hertz normal force without adhesion (Hertz 1882), SI units:
 //! `F = (4/3) E* sqrt(R) δ^(3/2)`, `U = (8/15) E* sqrt(R) δ^(5/2)`, contact radius `a = sqrt(Rδ)`.
 
+use super::normal::{NormalModel, NormalResult, NormalState, SpecReader};
+use super::PairParams;
+use crate::material::{Material, PairProperties};
 use serde::Serialize;
+
+/// The `hertz` normal law (scene: `normal = { kind = "hertz" }`, no parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct HertzNormal;
+
+impl NormalModel for HertzNormal {
+    type Pair = Hertz;
+    const KIND: &'static str = "hertz";
+
+    fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
+        r.known(&["kind"])?;
+        Ok(HertzNormal)
+    }
+
+    fn label(&self) -> String {
+        "Hertz".into()
+    }
+
+    fn pair(&self, props: &PairProperties, _shared: &PairParams) -> Hertz {
+        Hertz::new(props.reduced_radius, props.effective_modulus)
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        pair: &Hertz,
+        overlap: f64,
+        _solver_u: &mut f64,
+        _state: Option<&mut NormalState>,
+    ) -> NormalResult {
+        let a = pair.contact_radius(overlap);
+        NormalResult {
+            contact_radius: a,
+            elastic_force: pair.force(overlap, a),
+            potential: pair.potential(overlap, a),
+            dissipated: 0.0,
+        }
+    }
+
+    /// Hertz has no equilibrium: the tangent stiffness at δ = 1e-3 R.
+    fn reference_stiffness(&self, pair: &Hertz, props: &PairProperties) -> f64 {
+        pair.stiffness(1e-3 * props.reduced_radius)
+    }
+
+    fn reference_radius(&self, pair: &Hertz, props: &PairProperties) -> f64 {
+        pair.contact_radius(1e-3 * props.reduced_radius)
+    }
+}
 
 /// Hertz constants of one pair type.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -58,7 +58,7 @@ impl History {
 
     /// Heap bytes held by the history arrays (capacities).
     pub fn heap_bytes(&self) -> usize {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         vec_bytes(&self.pointer_i)
             + vec_bytes(&self.pointer_j)
             + vec_bytes(&self.twist)

@@ -14,8 +14,121 @@
 //! monotonically and quadratically, even next to the break (no f64 double-root floor:
 //! the cancellation `δ + δ_c` is done once, on the input).
 
+use super::normal::{MaterialProblem, NormalModel, NormalResult, NormalState, SpecReader};
+use super::PairParams;
+use crate::material::{Material, PairProperties};
 use serde::Serialize;
 use std::f64::consts::PI;
+
+/// The `jkr` normal law (scene: `normal = { kind = "jkr", detach = "displacement"|"force" }`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct JkrNormal {
+    /// Break rule.
+    pub detach: Detach,
+}
+
+impl NormalModel for JkrNormal {
+    type Pair = Jkr;
+    const KIND: &'static str = "jkr";
+
+    fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
+        r.known(&["kind", "detach"])?;
+        let detach = match r.str_opt("detach")? {
+            None | Some("displacement") => Detach::Displacement,
+            Some("force") => Detach::Force,
+            Some(o) => return Err(r.error(
+                "detach",
+                format!("unknown detach rule `{o}`"),
+                "\"displacement\" (break at -delta_c) or \"force\" (LAMMPS, break at -delta_po)",
+            )),
+        };
+        Ok(JkrNormal { detach })
+    }
+
+    /// JKR needs adhesion, γ > 0 (a contact without adhesion is Hertz).
+    fn check_material(&self, m: &Material) -> Result<(), MaterialProblem> {
+        if m.surface_energy.is_nan() || m.surface_energy <= 0.0 {
+            return Err((
+                "surface_energy",
+                format!(
+                    "{} J/m^2 with the JKR normal law (no pull-off force, no equilibrium)",
+                    m.surface_energy
+                ),
+                "gamma > 0 J/m^2 for JKR (use the hertz normal law for contacts without adhesion)",
+            ));
+        }
+        Ok(())
+    }
+
+    fn label(&self) -> String {
+        format!("JKR (detach = {})", self.detach.name())
+    }
+
+    fn pair(&self, _props: &PairProperties, shared: &PairParams) -> Jkr {
+        shared.jkr
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        pair: &Jkr,
+        overlap: f64,
+        solver_u: &mut f64,
+        _state: Option<&mut NormalState>,
+    ) -> NormalResult {
+        let u = pair.root_u_from(overlap, *solver_u);
+        *solver_u = u;
+        NormalResult {
+            contact_radius: pair.equilibrium_radius * (u * u),
+            elastic_force: pair.force_from_u(u),
+            potential: pair.potential_from_u(u),
+            dissipated: 0.0,
+        }
+    }
+
+    #[inline(always)]
+    fn breaks(&self, pair: &Jkr, overlap: f64) -> bool {
+        pair.breaks(overlap, self.detach)
+    }
+
+    fn break_distance(&self, pair: &Jkr) -> f64 {
+        pair.break_distance(self.detach)
+    }
+
+    /// U(−δ_c) or U(−δ_po).
+    #[inline(always)]
+    fn energy_at_break(&self, pair: &Jkr, _overlap: f64, _state: Option<&NormalState>) -> f64 {
+        pair.potential_at_break(self.detach)
+    }
+
+    #[inline(always)]
+    fn pull_off_force(&self, pair: &Jkr) -> f64 {
+        pair.pull_off_force
+    }
+
+    /// The solver's previous root u gives the previous contact radius a0 u² exactly.
+    #[inline(always)]
+    fn previous_contact_radius(&self, pair: &Jkr, u_prev: f64) -> Option<f64> {
+        if u_prev > 0.0 {
+            Some(pair.equilibrium_radius * (u_prev * u_prev))
+        } else {
+            None
+        }
+    }
+
+    /// k_n = (6/5)E* a0 at the equilibrium.
+    fn reference_stiffness(&self, pair: &Jkr, _props: &PairProperties) -> f64 {
+        pair.equilibrium_stiffness()
+    }
+
+    fn reference_radius(&self, pair: &Jkr, _props: &PairProperties) -> f64 {
+        pair.equilibrium_radius
+    }
+
+    fn energy_unit(&self, pair: &Jkr) -> Option<(&'static str, f64)> {
+        Some(("E_break", pair.break_energy(self.detach)))
+    }
+}
 
 /// `6^(1/3)`.
 pub const CBRT6: f64 = 1.817_120_592_832_139_7;

@@ -10,6 +10,8 @@ pub mod history;
 pub mod jkr;
 pub mod kernel;
 pub mod lammps_tangential;
+pub mod normal;
+pub mod resolved;
 pub mod thornton_ning;
 pub mod wada;
 
@@ -17,32 +19,14 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 pub use damping::Damping;
-pub use hertz::Hertz;
+pub use hertz::{Hertz, HertzNormal};
 pub use history::{History, HistoryLayout};
-pub use jkr::{Detach, Jkr};
-pub use thornton_ning::{ThorntonNing, TnState, TnVariant, YieldLimit};
+pub use jkr::{Detach, Jkr, JkrNormal};
+pub use normal::{Normal, NormalModel, NormalPairs, NormalResult, NormalState};
+pub use resolved::{ParticleType, ResolvedModel};
+pub use thornton_ning::{ThorntonNing, TnNormal, TnState, TnVariant, YieldLimit};
 
-use crate::material::PairProperties;
-
-/// Normal force law (always present: a contact needs a normal model).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Normal {
-    /// JKR with hysteresis; contact forms at touch and breaks by the `detach` rule.
-    Jkr {
-        /// Break rule.
-        detach: Detach,
-    },
-    /// Hertz, no adhesion; contact lives while δ > 0.
-    Hertz,
-    /// Thornton–Ning elastic–perfectly-plastic (physics.md §6); contact lives while δ > 0.
-    ThorntonNing {
-        /// Textbook (Thornton & Ning 1998) or LIGGGHTS 3.8.
-        variant: TnVariant,
-        /// Yield stress p_y or yield ratio a_y/r_i.
-        yield_limit: YieldLimit,
-    },
-}
+use crate::material::{Material, PairProperties};
 
 /// Which shear modulus enters the Wada twisting stiffness `k_t = m_t (16/3) G_t a0³`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -134,7 +118,7 @@ impl ContactModel {
     /// JKR normal force only.
     pub fn jkr(detach: Detach) -> Self {
         ContactModel {
-            normal: Normal::Jkr { detach },
+            normal: Normal::Jkr(JkrNormal { detach }),
             damping: Damping::None,
             sliding: None,
             rolling: None,
@@ -151,8 +135,13 @@ impl ContactModel {
             twist: self.twisting.is_some(),
             sliding: matches!(self.sliding, Some(Sliding::Mindlin { .. })),
             rolling: matches!(self.rolling, Some(Rolling::Sds { .. })),
-            normal: matches!(self.normal, Normal::ThorntonNing { .. }),
+            normal: self.normal.has_state(),
         }
+    }
+
+    /// Check that a material suits the model's normal law; `Err((field, message, valid))`.
+    pub fn check_material(&self, material: &Material) -> Result<(), normal::MaterialProblem> {
+        self.normal.check_material(material)
     }
 
     /// Check slot combinations; returns (slot, message) of the first problem.
@@ -165,41 +154,9 @@ impl ContactModel {
                 ));
             }
         }
+        self.normal.validate(self)?;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        if let Normal::ThorntonNing {
-            variant,
-            yield_limit,
-        } = self.normal
-        {
-            match (variant, yield_limit) {
-                (_, YieldLimit::Ratio(q)) if !thornton_ning::yield_ratio_is_valid(q) => {
-                    return Err((
-                        "normal",
-                        format!("yield_ratio = {q} must be in (0, 1] (a_y = ratio r_i)"),
-                    ))
-                }
-                (TnVariant::Textbook, YieldLimit::Stress(p)) if !pos(p) => {
-                    return Err((
-                        "normal",
-                        format!("yield_stress = {p} must be > 0 Pa"),
-                    ))
-                }
-                (TnVariant::Liggghts, YieldLimit::Stress(_)) => {
-                    return Err((
-                        "normal",
-                        "the liggghts variant takes yield_ratio (LIGGGHTS coefficientYieldRatio, a_y = ratio r_i), not yield_stress".into(),
-                    ))
-                }
-                _ => {}
-            }
-            if variant == TnVariant::Liggghts && !self.damping.is_none() {
-                return Err((
-                    "damping",
-                    "LIGGGHTS 3.8 thornton_ning has no normal damping: use damping = none with the liggghts variant".into(),
-                ));
-            }
-        }
         match self.damping {
             Damping::None => {}
             Damping::Viscoelastic { eta } if !nonneg(eta) => {
@@ -280,10 +237,8 @@ impl ContactModel {
 pub struct PairParams {
     /// Reduced quantities.
     pub props: PairProperties,
-    /// JKR constants (also filled for Hertz so that `theory` can report them).
+    /// JKR constants (filled for every normal law: the Wada slots and `theory` use them).
     pub jkr: Jkr,
-    /// Hertz constants.
-    pub hertz: Hertz,
     /// Wada-family constants (filled whether or not the slots are used).
     pub wada: WadaConstants,
     /// Thornton–Ning constants: of the model's normal slot, or (for other normal models, so
@@ -316,7 +271,6 @@ impl PairParams {
             props.reduced_radius,
             props.effective_modulus,
         );
-        let hertz = Hertz::new(props.reduced_radius, props.effective_modulus);
         let a0 = jkr.equilibrium_radius;
         let m_r = match model.rolling {
             Some(Rolling::Wada { modifier }) => modifier,
@@ -345,16 +299,12 @@ impl PairParams {
             twisting_critical: 1.0 / (16.0 * pi),
         };
         let thornton_ning = match model.normal {
-            Normal::ThorntonNing {
-                variant,
-                yield_limit,
-            } => ThorntonNing::new(variant, yield_limit, &props),
+            Normal::ThorntonNing(t) => ThorntonNing::new(t.variant, t.yield_limit, &props),
             _ => ThorntonNing::new(TnVariant::Textbook, YieldLimit::Ratio(0.03), &props),
         };
         PairParams {
             props,
             jkr,
-            hertz,
             wada,
             thornton_ning,
         }

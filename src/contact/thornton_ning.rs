@@ -41,10 +41,174 @@
 //! the incremental law is not the gradient of a potential at finite dt, so the non-stored work
 //! (plastic work plus the O(dt) discretisation of the increments) is what it dissipates.
 
+use super::normal::{NormalModel, NormalResult, NormalState, SpecReader};
+use super::PairParams;
 use crate::contact::jkr::Jkr;
-use crate::material::PairProperties;
+use crate::material::{Material, PairProperties};
 use serde::Serialize;
 use std::f64::consts::PI;
+
+/// The `thornton_ning` normal law (scene: `normal = { kind = "thornton_ning", variant =
+/// "textbook"|"liggghts", yield_stress | yield_ratio }`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TnNormal {
+    /// Textbook (Thornton & Ning 1998) or LIGGGHTS 3.8.
+    pub variant: TnVariant,
+    /// Yield stress p_y or yield ratio a_y/r_i.
+    pub yield_limit: YieldLimit,
+}
+
+impl NormalModel for TnNormal {
+    type Pair = ThorntonNing;
+    const KIND: &'static str = "thornton_ning";
+    const STATE: bool = true;
+    const DISSIPATES: bool = true;
+
+    fn parse<R: SpecReader>(r: &R, material: &Material) -> Result<Self, R::Error> {
+        r.known(&["kind", "variant", "yield_stress", "yield_ratio"])?;
+        let variant = match r.str_opt("variant")? {
+            None | Some("textbook") => TnVariant::Textbook,
+            Some("liggghts") => TnVariant::Liggghts,
+            Some(o) => {
+                return Err(r.error(
+                    "variant",
+                    format!("unknown variant `{o}`"),
+                    "\"textbook\" (Thornton & Ning 1998, no adhesion; default) or \"liggghts\" (LIGGGHTS 3.8 model thornton_ning)",
+                ))
+            }
+        };
+        let stress = r.f64_in(
+            "yield_stress",
+            |v| v > 0.0,
+            "> 0 Pa (limiting contact pressure p_y)",
+        )?;
+        let ratio = r.f64_in(
+            "yield_ratio",
+            yield_ratio_is_valid,
+            "0 < yield_ratio <= 1 (a_y = ratio r_i)",
+        )?;
+        let yield_limit = match (stress, ratio) {
+            (Some(s), None) => YieldLimit::Stress(s),
+            (None, Some(q)) => YieldLimit::Ratio(q),
+            _ => {
+                return Err(r.error(
+                    "",
+                    "give exactly one of `yield_stress` and `yield_ratio`".into(),
+                    "yield_stress (Pa, p_y) or yield_ratio (a_y/r_i, 0 < ratio <= 1)",
+                ))
+            }
+        };
+        if variant == TnVariant::Liggghts && stress.is_some() {
+            return Err(r.error(
+                "yield_stress",
+                "the liggghts variant takes a yield ratio, as LIGGGHTS coefficientYieldRatio"
+                    .into(),
+                "yield_ratio (a_y = ratio r_i, 0 < ratio <= 1)",
+            ));
+        }
+        let tn = ThorntonNing::new(variant, yield_limit, &PairProperties::same(material));
+        if let Err(m) = tn.check() {
+            let key = if stress.is_some() {
+                "yield_stress"
+            } else {
+                "yield_ratio"
+            };
+            return Err(r.error(key, m, "a yield limit giving p_y > 0"));
+        }
+        Ok(TnNormal {
+            variant,
+            yield_limit,
+        })
+    }
+
+    fn validate(&self, model: &super::ContactModel) -> Result<(), (&'static str, String)> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        match (self.variant, self.yield_limit) {
+            (_, YieldLimit::Ratio(q)) if !yield_ratio_is_valid(q) => {
+                return Err((
+                    "normal",
+                    format!("yield_ratio = {q} must be in (0, 1] (a_y = ratio r_i)"),
+                ))
+            }
+            (TnVariant::Textbook, YieldLimit::Stress(p)) if !pos(p) => {
+                return Err(("normal", format!("yield_stress = {p} must be > 0 Pa")))
+            }
+            (TnVariant::Liggghts, YieldLimit::Stress(_)) => {
+                return Err((
+                    "normal",
+                    "the liggghts variant takes yield_ratio (LIGGGHTS coefficientYieldRatio, a_y = ratio r_i), not yield_stress".into(),
+                ))
+            }
+            _ => {}
+        }
+        if self.variant == TnVariant::Liggghts && !model.damping.is_none() {
+            return Err((
+                "damping",
+                "LIGGGHTS 3.8 thornton_ning has no normal damping: use damping = none with the liggghts variant".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn label(&self) -> String {
+        format!("Thornton–Ning ({})", self.variant.name())
+    }
+
+    /// The constants of the model's slot, as [`PairParams::new`] builds them.
+    fn pair(&self, _props: &PairProperties, shared: &PairParams) -> ThorntonNing {
+        shared.thornton_ning
+    }
+
+    fn check_pair(&self, pair: &ThorntonNing) -> Result<(), String> {
+        pair.check()
+    }
+
+    /// Without a state the contact is evaluated on its virgin loading curve.
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        pair: &ThorntonNing,
+        overlap: f64,
+        _solver_u: &mut f64,
+        state: Option<&mut NormalState>,
+    ) -> NormalResult {
+        let mut fresh = TnState::default();
+        let r = pair.evaluate(overlap, state.unwrap_or(&mut fresh));
+        NormalResult {
+            contact_radius: r.contact_radius,
+            elastic_force: r.force,
+            potential: r.potential,
+            dissipated: r.dissipated,
+        }
+    }
+
+    #[inline(always)]
+    fn energy_at_break(
+        &self,
+        pair: &ThorntonNing,
+        overlap: f64,
+        state: Option<&NormalState>,
+    ) -> f64 {
+        match state {
+            Some(s) => pair.energy_at_break(overlap, s),
+            None => 0.0,
+        }
+    }
+
+    /// 2E*·max(a_y, a at δ = 1e-3 R) (yield and plastic stiffness 2E*a_y).
+    fn reference_stiffness(&self, pair: &ThorntonNing, _props: &PairProperties) -> f64 {
+        pair.reference_stiffness()
+    }
+
+    fn reference_radius(&self, pair: &ThorntonNing, props: &PairProperties) -> f64 {
+        0.5 * pair.reference_stiffness() / props.effective_modulus
+    }
+
+    /// The yield overlap δ_y = a_y²/R.
+    fn overlap_scale(&self, pair: &ThorntonNing, _shared: &PairParams) -> (f64, &'static str) {
+        (pair.yield_overlap, "δ_y")
+    }
+}
 
 /// Which Thornton–Ning implementation a contact follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

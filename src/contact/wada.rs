@@ -219,7 +219,8 @@ pub fn evaluate(
 mod tests {
     use super::*;
     use crate::contact::{
-        ContactModel, Damping, Detach, Normal, PairParams, Rolling, Sliding, TwistShear, Twisting,
+        ContactModel, Damping, Detach, JkrNormal, Normal, PairParams, Rolling, Sliding, TwistShear,
+        Twisting,
     };
     use crate::material::{Material, PairProperties};
     use nalgebra::UnitQuaternion;
@@ -248,9 +249,9 @@ mod tests {
 
     fn model(m_r: f64, m_s: f64, m_t: f64) -> ContactModel {
         ContactModel {
-            normal: Normal::Jkr {
+            normal: Normal::Jkr(JkrNormal {
                 detach: Detach::Displacement,
-            },
+            }),
             damping: Damping::None,
             sliding: Some(Sliding::Wada { modifier: m_s }),
             rolling: Some(Rolling::Wada { modifier: m_r }),

@@ -170,10 +170,10 @@ impl SceneIdentity {
             format!(
                 "{:?}|{:?}|{:?}|{:?}|{:?}",
                 scene.material,
-                initial.model,
-                initial.materials,
-                initial.types,
-                initial.pair_params
+                initial.model.spec,
+                initial.model.materials,
+                initial.model.types,
+                initial.model.pairs
             )
             .as_bytes(),
         );

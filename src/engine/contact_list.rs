@@ -4,15 +4,11 @@
 
 use crate::contact::{History, HistoryLayout};
 use crate::engine::neighbor::NeighborList;
+use crate::mem::vec_bytes;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Source of [`ContactList::generation`] values (unique over the process).
 static GENERATIONS: AtomicU64 = AtomicU64::new(1);
-
-/// Heap bytes of a vector's allocation (capacity × element size).
-pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
-    v.capacity() * std::mem::size_of::<T>()
-}
 
 /// Heap bytes of a contact list, split by what the arrays are indexed by.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]

@@ -13,10 +13,11 @@
 //! the parallel section.
 
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
+use crate::contact::normal::{NormalModel, NormalState, NormalVisitor};
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
     lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams,
-    Rolling, Sliding, TnState, Twisting,
+    Rolling, Sliding, Twisting,
 };
 use crate::engine::contact_list::ContactList;
 use crate::engine::system::System;
@@ -149,9 +150,12 @@ pub struct PairForce {
 }
 
 /// Shared read-only inputs and per-pair state views of one evaluation (disjoint writes per
-/// chunk).
-struct Views<'a> {
+/// chunk), for normal law `N`.
+struct Views<'a, N: NormalModel> {
     model: &'a ContactModel,
+    /// The normal law and its pair-type table (indexed as `params`).
+    law: &'a N,
+    normal_pairs: &'a [N::Pair],
     plan: TangentialPlan,
     params: &'a [PairParams],
     n_types: usize,
@@ -172,20 +176,20 @@ struct Views<'a> {
     twist: Raw<f64>,
     sliding: Raw<Vector3<f64>>,
     rolling: Raw<Vector3<f64>>,
-    normal: Raw<TnState>,
+    normal: Raw<NormalState>,
     n_pairs: usize,
     dt: f64,
     book_events: bool,
 }
 
-impl Views<'_> {
-    /// Pair-type parameters of particles i and j.
+impl<N: NormalModel> Views<'_, N> {
+    /// Pair-type index of particles i and j.
     #[inline(always)]
-    fn params(&self, i: usize, j: usize) -> &PairParams {
+    fn pair_type(&self, i: usize, j: usize) -> usize {
         if self.n_types == 1 {
-            &self.params[0]
+            0
         } else {
-            &self.params[self.kind[i] as usize * self.n_types + self.kind[j] as usize]
+            self.kind[i] as usize * self.n_types + self.kind[j] as usize
         }
     }
 
@@ -437,8 +441,8 @@ impl Sink for Owner<'_> {
 
 /// Pairs `start..end` with the kernel for the given slot groups; totals into `tot`.
 #[inline(always)]
-fn run_pairs<const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_>,
+fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
+    v: &Views<'_, N>,
     start: usize,
     end: usize,
     tot: &mut StepTotals,
@@ -447,7 +451,7 @@ fn run_pairs<const DAMP: bool, T: Tangential, S: Sink>(
     let mut t = StepTotals::empty();
     for k in start..end {
         // SAFETY: the caller owns pairs start..end exclusively.
-        unsafe { pair::<DAMP, T, S>(v, k, &mut t, sink) };
+        unsafe { pair::<N, DAMP, T, S>(v, k, &mut t, sink) };
     }
     *tot = t;
 }
@@ -457,7 +461,11 @@ fn run_pairs<const DAMP: bool, T: Tangential, S: Sink>(
 /// # Safety
 /// Range `r` is run by one thread only, and the other ranges only by other calls of this
 /// function with the same views (force and torque zeroed before).
-unsafe fn run_owned<const DAMP: bool, T: Tangential>(v: &Views<'_>, o: OwnerViews<'_>, r: usize) {
+unsafe fn run_owned<N: NormalModel, const DAMP: bool, T: Tangential>(
+    v: &Views<'_, N>,
+    o: OwnerViews<'_>,
+    r: usize,
+) {
     let mut sink = Owner {
         force: o.force,
         torque: o.torque,
@@ -470,14 +478,14 @@ unsafe fn run_owned<const DAMP: bool, T: Tangential>(v: &Views<'_>, o: OwnerView
     for c in o.ranges[r]..o.ranges[r + 1] {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<DAMP, T, _>(v, start, end, o.totals.at(c), &mut sink);
+        run_pairs::<N, DAMP, T, _>(v, start, end, o.totals.at(c), &mut sink);
     }
     sink.flush();
 }
 
 /// Serial path: every chunk in order, straight onto the particles.
-fn run_serial<const DAMP: bool, T: Tangential>(
-    v: &Views<'_>,
+fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
+    v: &Views<'_, N>,
     totals: &mut [StepTotals],
     force: &mut [Vector3<f64>],
     torque: &mut [Vector3<f64>],
@@ -488,7 +496,7 @@ fn run_serial<const DAMP: bool, T: Tangential>(
     for (c, tot) in totals.iter_mut().enumerate() {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<DAMP, T, _>(v, start, end, tot, &mut sink);
+        run_pairs::<N, DAMP, T, _>(v, start, end, tot, &mut sink);
     }
     sink.flush();
 }
@@ -499,40 +507,40 @@ macro_rules! select {
     ($f:ident, $damp:expr, $tang:expr, $book:expr) => {{
         use TangentialKind as K;
         match ($damp, $tang, $book) {
-            (false, K::None, false) => $f::<false, Unbooked<NoTangential>>,
-            (true, K::None, false) => $f::<true, Unbooked<NoTangential>>,
-            (false, K::Wada(3), false) => $f::<false, Unbooked<Wada<true, true, true>>>,
-            (true, K::Wada(3), false) => $f::<true, Unbooked<Wada<true, true, true>>>,
-            (false, K::Lammps(3), false) => $f::<false, Unbooked<Lammps<true, true, true>>>,
-            (true, K::Lammps(3), false) => $f::<true, Unbooked<Lammps<true, true, true>>>,
+            (false, K::None, false) => $f::<N, false, Unbooked<NoTangential>>,
+            (true, K::None, false) => $f::<N, true, Unbooked<NoTangential>>,
+            (false, K::Wada(3), false) => $f::<N, false, Unbooked<Wada<true, true, true>>>,
+            (true, K::Wada(3), false) => $f::<N, true, Unbooked<Wada<true, true, true>>>,
+            (false, K::Lammps(3), false) => $f::<N, false, Unbooked<Lammps<true, true, true>>>,
+            (true, K::Lammps(3), false) => $f::<N, true, Unbooked<Lammps<true, true, true>>>,
             (damp, tang, _) => select!($f, damp, tang),
         }
     }};
     ($f:ident, $damp:expr, $tang:expr) => {{
         use TangentialKind as K;
         match ($damp, $tang) {
-            (false, K::None) => $f::<false, NoTangential>,
-            (true, K::None) => $f::<true, NoTangential>,
-            (false, K::Planned) => $f::<false, Planned>,
-            (true, K::Planned) => $f::<true, Planned>,
-            (false, K::Wada(1)) => $f::<false, Wada<true, false, false>>,
-            (true, K::Wada(1)) => $f::<true, Wada<true, false, false>>,
-            (false, K::Wada(2)) => $f::<false, Wada<true, true, false>>,
-            (true, K::Wada(2)) => $f::<true, Wada<true, true, false>>,
-            (false, K::Wada(_)) => $f::<false, Wada<true, true, true>>,
-            (true, K::Wada(_)) => $f::<true, Wada<true, true, true>>,
-            (false, K::Lammps(1)) => $f::<false, Lammps<true, false, false>>,
-            (true, K::Lammps(1)) => $f::<true, Lammps<true, false, false>>,
-            (false, K::Lammps(2)) => $f::<false, Lammps<true, true, false>>,
-            (true, K::Lammps(2)) => $f::<true, Lammps<true, true, false>>,
-            (false, K::Lammps(_)) => $f::<false, Lammps<true, true, true>>,
-            (true, K::Lammps(_)) => $f::<true, Lammps<true, true, true>>,
+            (false, K::None) => $f::<N, false, NoTangential>,
+            (true, K::None) => $f::<N, true, NoTangential>,
+            (false, K::Planned) => $f::<N, false, Planned>,
+            (true, K::Planned) => $f::<N, true, Planned>,
+            (false, K::Wada(1)) => $f::<N, false, Wada<true, false, false>>,
+            (true, K::Wada(1)) => $f::<N, true, Wada<true, false, false>>,
+            (false, K::Wada(2)) => $f::<N, false, Wada<true, true, false>>,
+            (true, K::Wada(2)) => $f::<N, true, Wada<true, true, false>>,
+            (false, K::Wada(_)) => $f::<N, false, Wada<true, true, true>>,
+            (true, K::Wada(_)) => $f::<N, true, Wada<true, true, true>>,
+            (false, K::Lammps(1)) => $f::<N, false, Lammps<true, false, false>>,
+            (true, K::Lammps(1)) => $f::<N, true, Lammps<true, false, false>>,
+            (false, K::Lammps(2)) => $f::<N, false, Lammps<true, true, false>>,
+            (true, K::Lammps(2)) => $f::<N, true, Lammps<true, true, false>>,
+            (false, K::Lammps(_)) => $f::<N, false, Lammps<true, true, true>>,
+            (true, K::Lammps(_)) => $f::<N, true, Lammps<true, true, true>>,
         }
     }};
 }
 
 /// The serial pass of one kernel specialisation.
-type SerialFn = fn(&Views<'_>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
+type SerialFn<N> = fn(&Views<'_, N>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
 /// The partition of the pairs of the parallel path: one contiguous range of chunks per thread.
 /// A particle's home range is the range of its first pair; the home thread accumulates it
@@ -611,7 +619,7 @@ impl OwnerRanges {
     }
 
     fn heap_bytes(&self) -> (usize, usize) {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         (
             vec_bytes(&self.ranges) + vec_bytes(&self.mode),
             vec_bytes(&self.home) + vec_bytes(&self.split_list),
@@ -656,7 +664,7 @@ impl ForceBuffers {
     /// Heap bytes held, split into per-pair (outputs, chunk totals, pair modes) and
     /// per-particle (rotation matrices, home ranges, split list) buffers.
     pub fn heap_bytes_split(&self) -> (usize, usize) {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         let (op, on) = self.owners.heap_bytes();
         (
             vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs) + op,
@@ -750,7 +758,7 @@ pub fn evaluate(
 
     // Wada pointers are rotated with the particles' rotation matrices: one quaternion → matrix
     // conversion per particle instead of two quaternion rotations per contact.
-    let plan = TangentialPlan::new(&sys.model);
+    let plan = TangentialPlan::new(&sys.model.spec);
     if plan.wada.sliding || plan.wada.rolling {
         let q = &sys.particles.orientation;
         let r = &mut buffers.rotation;
@@ -783,13 +791,7 @@ pub fn evaluate(
         }
     }
 
-    let System {
-        particles,
-        model,
-        pair_params,
-        types,
-        ..
-    } = sys;
+    let System { particles, model } = sys;
     let crate::engine::system::Particles {
         position,
         velocity,
@@ -800,124 +802,202 @@ pub fn evaluate(
         torque,
         ..
     } = particles;
-    let views = Views {
-        model,
-        plan,
-        params: pair_params,
-        n_types: types.len(),
+    // the one dispatch on the normal law: the pass below is monomorphised per law
+    model.normal.visit(Pass {
+        model: &model.spec,
+        params: &model.pairs,
+        n_types: model.types.len(),
         kind,
         position,
         velocity,
         omega,
-        rotation: &buffers.rotation,
         radius,
-        i: &contacts.i,
-        j: &contacts.j,
-        active: Raw::new(&mut contacts.active),
-        spring: Raw::new(&mut contacts.spring_energy),
-        solver: Raw::new(&mut contacts.solver_u),
-        pointer_i: Raw::new(&mut contacts.history.pointer_i),
-        pointer_j: Raw::new(&mut contacts.history.pointer_j),
-        twist: Raw::new(&mut contacts.history.twist),
-        sliding: Raw::new(&mut contacts.history.sliding),
-        rolling: Raw::new(&mut contacts.history.rolling),
-        normal: Raw::new(&mut contacts.history.normal),
-        n_pairs,
+        force,
+        torque,
+        contacts,
+        buffers,
+        plan,
+        hl,
         dt,
         book_events,
-    };
-    // One monomorphised kernel per combination of non-empty slot groups: an empty damping or
-    // tangential slot is compiled out of the per-contact path.
-    let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
-    let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
-    let book = kernel != KernelChoice::Unbooked;
-    // the compiled kernels index their history arrays unchecked
-    let hist_ok = match tang {
-        TangentialKind::Wada(n) => full(hl[0]) && full(hl[1]) && (n < 3 || full(hl[2])),
-        TangentialKind::Lammps(n) => {
-            full(hl[3]) && (n < 2 || full(hl[4])) && (n < 3 || full(hl[2]))
-        }
-        TangentialKind::Planned => {
-            let w = &views.plan.wada;
-            (!(w.sliding || w.rolling) || (full(hl[0]) && full(hl[1])))
-                && (!w.twisting || full(hl[2]))
-        }
-        TangentialKind::None => true,
-    };
-    assert!(
-        hist_ok,
-        "the contact list's history layout does not match the model"
-    );
-    if parallel {
-        // every particle is accumulated from zero by the thread of its home range; split ones
-        // get the records of their later pairs added below
-        force.fill(Vector3::zeros());
-        torque.fill(Vector3::zeros());
-        let owners = &buffers.owners;
-        let o = OwnerViews {
-            force: Raw::new(force),
-            torque: Raw::new(torque),
-            mode: &owners.mode,
-            out: Raw::new(&mut buffers.outputs),
-            totals: Raw::new(&mut buffers.chunk_totals),
-            ranges: &owners.ranges,
-        };
-        let run: unsafe fn(&Views<'_>, OwnerViews<'_>, usize) =
-            select!(run_owned, damp, tang, book);
-        // SAFETY: each range runs once, on one thread
-        let job = |r: usize| unsafe { run(&views, o, r) };
-        match buffers
-            .team
-            .get(threads)
-            .filter(|_| crate::engine::team::enabled())
-        {
-            Some(team) => team.run(&job),
-            None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
-        }
-    } else {
-        let run: SerialFn = select!(run_serial, damp, tang, book);
-        run(&views, &mut buffers.chunk_totals, force, torque);
-    }
-    let mut totals = StepTotals::empty();
-    for t in &buffers.chunk_totals {
-        totals.add(t);
-    }
+        kernel,
+        parallel,
+        threads,
+    })
+}
 
-    if parallel {
-        // the split particles: the home thread's partial sum, then their live pairs beyond the
-        // home range in pair order (the serial path's order)
-        let offsets = &contacts.offsets;
-        let adjacency = &contacts.adjacency;
-        let active = &contacts.active;
-        let outputs = &buffers.outputs;
-        let owners = &buffers.owners;
-        for &p in &owners.split_list {
-            let p = p as usize;
-            let beyond = owners.beyond_home(p);
-            let mut fs = force[p];
-            let mut ts = torque[p];
-            for &e in &adjacency[offsets[p] as usize..offsets[p + 1] as usize] {
-                let k = (e >> 1) as usize;
-                if k < beyond || !active[k] {
-                    continue;
-                }
-                let o = &outputs[k];
-                if e & 1 == 0 {
-                    fs += o.force_i;
-                    ts += o.torque_i;
-                } else {
-                    fs -= o.force_i;
-                    ts += o.torque_j;
-                }
+/// The inputs of one force pass, run by [`Pass::visit`] with the normal law of the model.
+struct Pass<'a> {
+    model: &'a ContactModel,
+    params: &'a [PairParams],
+    n_types: usize,
+    kind: &'a [u32],
+    position: &'a [Vector3<f64>],
+    velocity: &'a [Vector3<f64>],
+    omega: &'a [Vector3<f64>],
+    radius: &'a [f64],
+    force: &'a mut [Vector3<f64>],
+    torque: &'a mut [Vector3<f64>],
+    contacts: &'a mut ContactList,
+    buffers: &'a mut ForceBuffers,
+    plan: TangentialPlan,
+    /// Lengths of the history arrays pointer_i, pointer_j, twist, sliding, rolling, normal.
+    hl: [usize; 6],
+    dt: f64,
+    book_events: bool,
+    kernel: KernelChoice,
+    parallel: bool,
+    threads: usize,
+}
+
+impl NormalVisitor for Pass<'_> {
+    type Output = StepTotals;
+
+    fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> StepTotals {
+        let Pass {
+            model,
+            params,
+            n_types,
+            kind,
+            position,
+            velocity,
+            omega,
+            radius,
+            force,
+            torque,
+            contacts,
+            buffers,
+            plan,
+            hl,
+            dt,
+            book_events,
+            kernel,
+            parallel,
+            threads,
+        } = self;
+        let n_pairs = contacts.len();
+        let full = |l: usize| l == n_pairs;
+        let views = Views {
+            model,
+            law,
+            normal_pairs,
+            plan,
+            params,
+            n_types,
+            kind,
+            position,
+            velocity,
+            omega,
+            rotation: &buffers.rotation,
+            radius,
+            i: &contacts.i,
+            j: &contacts.j,
+            active: Raw::new(&mut contacts.active),
+            spring: Raw::new(&mut contacts.spring_energy),
+            solver: Raw::new(&mut contacts.solver_u),
+            pointer_i: Raw::new(&mut contacts.history.pointer_i),
+            pointer_j: Raw::new(&mut contacts.history.pointer_j),
+            twist: Raw::new(&mut contacts.history.twist),
+            sliding: Raw::new(&mut contacts.history.sliding),
+            rolling: Raw::new(&mut contacts.history.rolling),
+            normal: Raw::new(&mut contacts.history.normal),
+            n_pairs,
+            dt,
+            book_events,
+        };
+        // One monomorphised kernel per combination of non-empty slot groups: an empty damping or
+        // tangential slot is compiled out of the per-contact path.
+        let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
+        let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
+        let book = kernel != KernelChoice::Unbooked;
+        // the compiled kernels index their history arrays unchecked
+        let hist_ok = match tang {
+            TangentialKind::Wada(n) => full(hl[0]) && full(hl[1]) && (n < 3 || full(hl[2])),
+            TangentialKind::Lammps(n) => {
+                full(hl[3]) && (n < 2 || full(hl[4])) && (n < 3 || full(hl[2]))
             }
-            force[p] = fs;
-            torque[p] = ts;
+            TangentialKind::Planned => {
+                let w = &views.plan.wada;
+                (!(w.sliding || w.rolling) || (full(hl[0]) && full(hl[1])))
+                    && (!w.twisting || full(hl[2]))
+            }
+            TangentialKind::None => true,
+        };
+        assert!(
+            hist_ok,
+            "the contact list's history layout does not match the model"
+        );
+        if parallel {
+            // every particle is accumulated from zero by the thread of its home range; split ones
+            // get the records of their later pairs added below
+            force.fill(Vector3::zeros());
+            torque.fill(Vector3::zeros());
+            let owners = &buffers.owners;
+            let o = OwnerViews {
+                force: Raw::new(force),
+                torque: Raw::new(torque),
+                mode: &owners.mode,
+                out: Raw::new(&mut buffers.outputs),
+                totals: Raw::new(&mut buffers.chunk_totals),
+                ranges: &owners.ranges,
+            };
+            let run: unsafe fn(&Views<'_, N>, OwnerViews<'_>, usize) =
+                select!(run_owned, damp, tang, book);
+            // SAFETY: each range runs once, on one thread
+            let job = |r: usize| unsafe { run(&views, o, r) };
+            match buffers
+                .team
+                .get(threads)
+                .filter(|_| crate::engine::team::enabled())
+            {
+                Some(team) => team.run(&job),
+                None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
+            }
+        } else {
+            let run: SerialFn<N> = select!(run_serial, damp, tang, book);
+            run(&views, &mut buffers.chunk_totals, force, torque);
         }
+        let mut totals = StepTotals::empty();
+        for t in &buffers.chunk_totals {
+            totals.add(t);
+        }
+
+        if parallel {
+            // the split particles: the home thread's partial sum, then their live pairs beyond the
+            // home range in pair order (the serial path's order)
+            let offsets = &contacts.offsets;
+            let adjacency = &contacts.adjacency;
+            let active = &contacts.active;
+            let outputs = &buffers.outputs;
+            let owners = &buffers.owners;
+            for &p in &owners.split_list {
+                let p = p as usize;
+                let beyond = owners.beyond_home(p);
+                let mut fs = force[p];
+                let mut ts = torque[p];
+                for &e in &adjacency[offsets[p] as usize..offsets[p + 1] as usize] {
+                    let k = (e >> 1) as usize;
+                    if k < beyond || !active[k] {
+                        continue;
+                    }
+                    let o = &outputs[k];
+                    if e & 1 == 0 {
+                        fs += o.force_i;
+                        ts += o.torque_i;
+                    } else {
+                        fs -= o.force_i;
+                        ts += o.torque_j;
+                    }
+                }
+                force[p] = fs;
+                torque[p] = ts;
+            }
+        }
+        if totals.max_tension == f64::NEG_INFINITY {
+            totals.max_tension = 0.0;
+        }
+        totals
     }
-    if totals.max_tension == f64::NEG_INFINITY {
-        totals.max_tension = 0.0;
-    }
-    totals
 }
 
 /// `s[k]` without the bounds check.
@@ -937,8 +1017,8 @@ unsafe fn get<T: Copy>(s: &[T], k: usize) -> T {
 /// # Safety
 /// Pair `k` must be touched by one thread only while the views live.
 #[inline(always)]
-unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_>,
+unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
+    v: &Views<'_, N>,
     k: usize,
     tot: &mut StepTotals,
     sink: &mut S,
@@ -954,11 +1034,13 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
     if !*active && d2 >= rsum * rsum {
         return;
     }
-    let p = v.params(i, j);
+    let pt = v.pair_type(i, j);
+    let p = &v.params[pt];
+    let np = &v.normal_pairs[pt];
     let d = d2.sqrt();
     let overlap = rsum - d;
-    if *active && kernel::breaks(model, p, overlap) {
-        break_contact(v, k, p, overlap, T::BOOK, tot);
+    if *active && v.law.breaks(np, overlap) {
+        break_contact(v, k, np, overlap, T::BOOK, tot);
         return;
     }
     let n = dvec * (1.0 / d);
@@ -971,7 +1053,7 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
     } else {
         u_prev
     };
-    let nr = kernel::normal(model, p, overlap, &mut u, v.normal.opt(k));
+    let nr = v.law.evaluate(np, overlap, &mut u, v.normal.opt(k));
     *solver = [u, u_prev];
     if !*active {
         *active = true;
@@ -982,7 +1064,7 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
         if T::ANY {
             init_history(v, i, j, n, &mut v.history(k));
         }
-    } else if T::BOOK && kernel::normal_dissipates(model) {
+    } else if T::BOOK && N::DISSIPATES {
         tot.hysteresis += nr.dissipated;
     }
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
@@ -1038,18 +1120,15 @@ unsafe fn pair<const DAMP: bool, T: Tangential, S: Sink>(
                 Matrix3::identity()
             },
             contact_radius: nr.contact_radius,
-            // the JKR solver's previous root gives the previous contact radius exactly
-            previous_contact_radius: if v.plan.jkr && u_prev > 0.0 {
-                Some(p.jkr.equilibrium_radius * (u_prev * u_prev))
-            } else {
-                None
-            },
+            // exact when the law's solver gives it (JKR: its previous root)
+            previous_contact_radius: v.law.previous_contact_radius(np, u_prev),
             normal_elastic_force: nr.elastic_force,
             normal_damping_coefficient: damping_coefficient,
             // the set-up evaluation (t = 0) increments no history, as LAMMPS `run` set-up
             dt: if v.book_events { v.dt } else { 0.0 },
         };
-        T::evaluate(v, k, p, &kin, &mut forces, &mut energy);
+        let pull_off = v.law.pull_off_force(np);
+        T::evaluate(v, k, p, pull_off, &kin, &mut forces, &mut energy);
         if T::BOOK {
             *v.spring.at(k) = energy.stored;
             tot.stored_springs += energy.stored;
@@ -1091,10 +1170,11 @@ trait Tangential {
     ///
     /// # Safety
     /// As [`pair`].
-    unsafe fn evaluate(
-        v: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
         k: usize,
         p: &PairParams,
+        pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
@@ -1111,10 +1191,11 @@ impl Tangential for NoTangential {
     fn enabled(_: &TangentialPlan) -> bool {
         false
     }
-    unsafe fn evaluate(
-        _: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        _: &Views<'_, N>,
         _: usize,
         _: &PairParams,
+        _: f64,
         _: &ContactKinematics,
         _: &mut ContactForces,
         _: &mut ContactEnergy,
@@ -1135,15 +1216,16 @@ impl<T: Tangential> Tangential for Unbooked<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate(
-        v: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
         k: usize,
         p: &PairParams,
+        pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        T::evaluate(v, k, p, kin, forces, energy)
+        T::evaluate(v, k, p, pull_off, kin, forces, energy)
     }
 }
 
@@ -1159,15 +1241,16 @@ impl Tangential for Planned {
         plan.any()
     }
     #[inline(always)]
-    unsafe fn evaluate(
-        v: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
         k: usize,
         p: &PairParams,
+        pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        kernel::tangential_planned(&v.plan, p, kin, v.history(k), forces, energy);
+        kernel::tangential_planned(&v.plan, p, pull_off, kin, v.history(k), forces, energy);
     }
 }
 
@@ -1183,10 +1266,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
         true
     }
     #[inline(always)]
-    unsafe fn evaluate(
-        v: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
         k: usize,
         p: &PairParams,
+        _pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
@@ -1229,10 +1313,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
         true
     }
     #[inline(always)]
-    unsafe fn evaluate(
-        v: &Views<'_>,
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
         k: usize,
         p: &PairParams,
+        pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
@@ -1240,11 +1325,7 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
         lammps_tangential::evaluate(
             &v.plan.lammps,
             &p.props,
-            if v.plan.jkr {
-                p.jkr.pull_off_force
-            } else {
-                0.0
-            },
+            pull_off,
             kin,
             if S { Some(v.sliding.at(k)) } else { None },
             if R { Some(v.rolling.at(k)) } else { None },
@@ -1294,10 +1375,10 @@ impl TangentialKind {
 /// As [`pair`].
 #[cold]
 #[inline(never)]
-unsafe fn break_contact(
-    v: &Views<'_>,
+unsafe fn break_contact<N: NormalModel>(
+    v: &Views<'_, N>,
     k: usize,
-    p: &PairParams,
+    np: &N::Pair,
     overlap: f64,
     book: bool,
     tot: &mut StepTotals,
@@ -1307,8 +1388,7 @@ unsafe fn break_contact(
     *v.active.at(k) = false;
     tot.broken += 1;
     if book {
-        tot.hysteresis +=
-            kernel::normal_energy_at_break(v.model, p, overlap, hist.normal.as_deref()) + *spring;
+        tot.hysteresis += v.law.energy_at_break(np, overlap, hist.normal.as_deref()) + *spring;
     }
     *spring = 0.0;
     *v.solver.at(k) = [0.0; 2];
@@ -1340,7 +1420,13 @@ fn reset(hist: HistoryRefs<'_>) {
 /// History of a new contact. Pointers: world n_i = −n_c, n_j = +n_c, stored in body frames.
 #[cold]
 #[inline(never)]
-fn init_history(v: &Views<'_>, i: usize, j: usize, n: Vector3<f64>, hist: &mut HistoryRefs<'_>) {
+fn init_history<N: NormalModel>(
+    v: &Views<'_, N>,
+    i: usize,
+    j: usize,
+    n: Vector3<f64>,
+    hist: &mut HistoryRefs<'_>,
+) {
     let r = v.rotation;
     if let Some(v) = hist.pointer_i.as_deref_mut() {
         *v = r[i].tr_mul(&(-n));

@@ -76,7 +76,7 @@ impl NeighborList {
 
     /// Heap bytes held by the list: (pair arrays, per-particle arrays and build buffers).
     pub fn heap_bytes(&self) -> (usize, usize) {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         (
             vec_bytes(&self.i) + vec_bytes(&self.j),
             vec_bytes(&self.reference)

@@ -1,6 +1,5 @@
 //! The run driver: particles + neighbour list + contact list + integrator + energy budget.
 
-use crate::contact::{kernel, Normal};
 use crate::engine::contact_list::ContactList;
 use crate::engine::forces::{self, ForceBuffers, KernelChoice, StepTotals};
 use crate::engine::integrate;
@@ -8,7 +7,6 @@ use crate::engine::neighbor::NeighborList;
 use crate::engine::observe::{kinetic_energy, Dissipation, EnergyBudget};
 use crate::engine::system::System;
 use crate::error::{Error, Result};
-use crate::theory;
 
 /// Options of a simulation that are not part of the physics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,18 +45,6 @@ pub struct Simulation {
     buffers: ForceBuffers,
 }
 
-/// Largest break distance beyond touching over all pair types (m).
-pub fn max_break_distance(sys: &System) -> f64 {
-    match sys.model.normal {
-        Normal::Jkr { detach } => sys
-            .pair_params
-            .iter()
-            .map(|p| p.jkr.break_distance(detach))
-            .fold(0.0, f64::max),
-        Normal::Hertz | Normal::ThorntonNing { .. } => 0.0,
-    }
-}
-
 /// Worker threads accepted per available core ([`check_threads`]).
 pub const MAX_THREADS_PER_CORE: usize = 4;
 
@@ -79,81 +65,21 @@ pub fn check_threads(name: &str, threads: usize) -> Result<()> {
     }
 }
 
-/// Stable time-step limit of a system (s) and the mode it comes from.
-///
-/// Per pair type and mode (normal, sliding, rolling, twisting):
-/// `DT_LIMIT_FRACTION × T × (sqrt(1 + ζ²) − ζ)`, T the undamped period ([`theory::periods`]) and
-/// ζ the damping ratio of the mode ([`theory::damping_ratios`], viscoelastic damping at 3 a0);
-/// the damping factor is the one of the central-difference stability limit
-/// ([`theory::damped_step_factor`]), so the undamped rule is kept (factor 1) and a heavily
-/// damped contact is limited by ≈ 0.39 × its relaxation time 2m/c. Measured: a head-on silica
-/// pair with `viscoelastic:1e-7` (c = 2.4e-3 kg/s at a0) stays stable at dt = 1.2e-12 s and
-/// blows up (v_out = 178 m/s from 0.1 m/s) at 2e-12 s, i.e. at 2m*/c(a0) = 1.0e-12 s; this rule
-/// gives 1.3e-13 s.
-pub fn dt_limit(sys: &System) -> (f64, String) {
-    let mut best = (f64::INFINITY, String::new());
-    let nt = sys.types.len();
-    for a in 0..nt {
-        for b in 0..nt {
-            let p = &sys.pair_params[a * nt + b];
-            let ta = sys.types[a];
-            let tb = sys.types[b];
-            let (light, r) = if ta.radius <= tb.radius {
-                (&sys.materials[ta.material], ta.radius)
-            } else {
-                (&sys.materials[tb.material], tb.radius)
-            };
-            let (mass, inertia) = (light.mass_of(r), light.inertia_of(r));
-            let per = theory::periods(p, &sys.model, mass, inertia);
-            let z = theory::damping_ratios(p, &sys.model, mass, inertia, &per);
-            let modes = [
-                ("normal", Some(per.normal), z.normal),
-                ("sliding", per.sliding, z.sliding),
-                ("rolling", per.rolling, z.rolling),
-                ("twisting", per.twisting, z.twisting),
-            ];
-            for (which, period, zeta) in modes {
-                let Some(period) = period else { continue };
-                let factor = theory::damped_step_factor(zeta);
-                let limit = theory::DT_LIMIT_FRACTION * period * factor;
-                if limit < best.0 {
-                    let reason = if zeta > 0.0 {
-                        format!(
-                            "{} of the {which} oscillation period {period:.4e} s times the damping factor sqrt(1+zeta^2)-zeta = {factor:.4e} (damping ratio zeta = {zeta:.4e}; a damped contact needs dt well below its relaxation time 2m/c)",
-                            theory::DT_LIMIT_FRACTION
-                        )
-                    } else {
-                        format!(
-                            "{} of the fastest ({which}) oscillation period {period:.4e} s",
-                            theory::DT_LIMIT_FRACTION
-                        )
-                    };
-                    best = (limit, reason);
-                }
-            }
-        }
-    }
-    best
-}
-
 impl Simulation {
     /// Validate the initial state and time step, build neighbours, evaluate the t = 0 forces.
     pub fn new(system: System, opts: RunOptions) -> Result<Self> {
         let n = system.particles.len();
-        if let Err((slot, msg)) = system.model.validate() {
+        if let Err((slot, msg)) = system.model.spec.validate() {
             return Err(Error::param(
                 slot,
                 msg,
                 "see the scene format in the README",
             ));
         }
-        if let Normal::ThorntonNing { .. } = system.model.normal {
-            for p in &system.pair_params {
-                p.thornton_ning
-                    .check()
-                    .map_err(|m| Error::param("model.normal", m, "see physics.md §6"))?;
-            }
-        }
+        system
+            .model
+            .check_pairs()
+            .map_err(|m| Error::param("model.normal", m, "see physics.md §6"))?;
         if !(opts.dt.is_finite() && opts.dt > 0.0) {
             return Err(Error::param(
                 "dt",
@@ -161,12 +87,12 @@ impl Simulation {
                 "a finite time step > 0 s",
             ));
         }
-        let (limit, reason) = dt_limit(&system);
-        if opts.dt > limit {
+        let limit = system.model.step_limit();
+        if opts.dt > limit.dt {
             return Err(Error::TimeStepTooLarge {
                 dt: opts.dt,
-                limit,
-                reason,
+                limit: limit.dt,
+                reason: limit.reason,
             });
         }
         for k in 0..n {
@@ -178,10 +104,8 @@ impl Simulation {
                 )));
             }
         }
-        let brk = max_break_distance(&system);
-        let skin = opts
-            .skin
-            .unwrap_or_else(|| (0.1 * system.min_radius()).max(4.0 * brk));
+        let brk = system.model.max_break_distance();
+        let skin = system.model.skin(opts.skin);
         if !(skin.is_finite() && skin > brk) {
             return Err(Error::param(
                 "skin",
@@ -376,6 +300,6 @@ impl Simulation {
 
     /// Pull-off force of the first pair type (N), for reporting.
     pub fn reference_pull_off_force(&self) -> f64 {
-        kernel::lammps_pull_off_force(&self.system.model, &self.system.pair_params[0])
+        self.system.model.pull_off_force(0)
     }
 }

@@ -1,17 +1,9 @@
 //! Particle state in structure-of-arrays form, particle types and the pair-type table.
 
-use crate::contact::{ContactModel, PairParams};
-use crate::material::{Material, PairProperties};
+pub use crate::contact::ParticleType;
+use crate::contact::{ContactModel, PairParams, ResolvedModel};
+use crate::material::Material;
 use nalgebra::{UnitQuaternion, Vector3};
-
-/// A particle type: one radius of one material (like a LAMMPS atom type).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ParticleType {
-    /// Radius r (m).
-    pub radius: f64,
-    /// Index into [`System::materials`].
-    pub material: usize,
-}
 
 /// Per-particle state, structure of arrays. SI units.
 #[derive(Debug, Clone, Default)]
@@ -55,7 +47,7 @@ impl Particles {
 
     /// Heap bytes held by the per-particle arrays (capacities).
     pub fn heap_bytes(&self) -> usize {
-        use crate::engine::contact_list::vec_bytes;
+        use crate::mem::vec_bytes;
         vec_bytes(&self.position)
             + vec_bytes(&self.velocity)
             + vec_bytes(&self.omega)
@@ -83,15 +75,12 @@ pub struct ParticleSpec {
     pub prescribed: bool,
 }
 
-/// Particles, types, materials and the run-constant pair-type table.
+/// Particles and the resolved contact model (materials, types, pair-type tables).
 #[derive(Debug, Clone)]
 pub struct System {
     pub particles: Particles,
-    pub materials: Vec<Material>,
-    pub types: Vec<ParticleType>,
-    pub model: ContactModel,
-    /// Pair-type table, `pair_params[ti * n_types + tj]`.
-    pub pair_params: Vec<PairParams>,
+    /// The contact model resolved over the particle types.
+    pub model: ResolvedModel,
 }
 
 impl System {
@@ -102,10 +91,15 @@ impl System {
         model: ContactModel,
         specs: &[ParticleSpec],
     ) -> Self {
+        System::from_model(ResolvedModel::new(materials, types, model), specs)
+    }
+
+    /// Build the system on an already resolved model.
+    pub fn from_model(model: ResolvedModel, specs: &[ParticleSpec]) -> Self {
         let mut particles = Particles::default();
         for s in specs {
-            let t = types[s.kind as usize];
-            let mat = &materials[t.material];
+            let t = model.types[s.kind as usize];
+            let mat = &model.materials[t.material];
             particles.position.push(s.position);
             particles.velocity.push(s.velocity);
             particles.omega.push(s.omega);
@@ -119,43 +113,25 @@ impl System {
             particles.body.push(s.body);
             particles.prescribed.push(s.prescribed);
         }
-        let n = types.len();
-        let mut pair_params = Vec::with_capacity(n * n);
-        for ti in &types {
-            for tj in &types {
-                let mi = &materials[ti.material];
-                let mj = &materials[tj.material];
-                let props = PairProperties::mix(mi, ti.radius, mj, tj.radius);
-                let nu = 0.5 * (mi.poisson_ratio + mj.poisson_ratio);
-                pair_params.push(PairParams::new(props, nu, &model));
-            }
-        }
-        System {
-            particles,
-            materials,
-            types,
-            model,
-            pair_params,
-        }
+        System { particles, model }
     }
 
     /// Pair-type parameters of particles i and j.
     #[inline]
     pub fn pair(&self, i: usize, j: usize) -> &PairParams {
-        let n = self.types.len();
-        &self.pair_params[self.particles.kind[i] as usize * n + self.particles.kind[j] as usize]
+        self.model.pair(
+            self.particles.kind[i] as usize,
+            self.particles.kind[j] as usize,
+        )
     }
 
     /// Largest radius (m).
     pub fn max_radius(&self) -> f64 {
-        self.types.iter().map(|t| t.radius).fold(0.0, f64::max)
+        self.model.max_radius()
     }
 
     /// Smallest radius (m).
     pub fn min_radius(&self) -> f64 {
-        self.types
-            .iter()
-            .map(|t| t.radius)
-            .fold(f64::INFINITY, f64::min)
+        self.model.min_radius()
     }
 }

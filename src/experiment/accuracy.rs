@@ -30,10 +30,8 @@
 //! ln(dt) over the rungs (the reference rung excluded when it is the finest rung).
 
 use crate::aggregate::{self, Geometry, Kind, Packing, SeededRng, Size, Spec};
-use crate::contact::{ContactModel, Damping, Normal, PairParams};
+use crate::contact::{ContactModel, Damping, JkrNormal, Normal, PairParams, ResolvedModel};
 use crate::engine::observe::least_squares_slope;
-use crate::engine::simulation::{dt_limit, max_break_distance, RunOptions, Simulation};
-use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision};
 use crate::experiment::collide::{self, collide, MonomerCollision};
@@ -42,7 +40,6 @@ use crate::material::{Material, PairProperties};
 use crate::output::svg::{Plot, Series, Style, COLORS};
 use crate::scene::{join, material_and_model_of, Ctx};
 use crate::theory;
-use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -251,51 +248,24 @@ fn in_section(e: Error, section: &str) -> Error {
     }
 }
 
-fn probe_system(material: &Material, model: &ContactModel, separation: f64) -> System {
-    let spec = |x: f64, body: u32| ParticleSpec {
-        position: Vector3::new(x, 0.0, 0.0),
-        velocity: Vector3::zeros(),
-        omega: Vector3::zeros(),
-        orientation: UnitQuaternion::identity(),
-        kind: 0,
-        body,
-        prescribed: false,
-    };
-    System::new(
-        vec![*material],
-        vec![ParticleType {
-            radius: material.radius,
-            material: 0,
-        }],
-        *model,
-        &[spec(-0.5 * separation, 0), spec(0.5 * separation, 1)],
-    )
-}
-
 /// Stable time-step limit (s) of two monomers of a material and model, and its reason.
 pub fn stability_limit(material: &Material, model: &ContactModel) -> (f64, String) {
-    dt_limit(&probe_system(material, model, 4.0 * material.radius))
+    let l = ResolvedModel::single(*material, *model).step_limit();
+    (l.dt, l.reason)
 }
 
 /// Default Verlet skin (m) the engine picks for monomers of a material and model.
 pub fn default_skin(material: &Material, model: &ContactModel) -> Result<f64> {
-    let sys = probe_system(material, model, 4.0 * material.radius);
-    let (limit, _) = dt_limit(&sys);
-    let sim = Simulation::new(
-        sys,
-        RunOptions {
-            dt: limit,
-            skin: None,
-            parallel: false,
-        },
-    )?;
-    Ok(sim.neighbors.skin)
+    let resolved = ResolvedModel::single(*material, *model);
+    resolved
+        .validate()
+        .map_err(|(slot, msg)| Error::param(slot, msg, "see the scene format in the README"))?;
+    Ok(resolved.skin(None))
 }
 
 /// Default dt (s) of `collide --projectile/--target`: 0.05 × the fastest oscillation period.
 pub fn aggregate_default_dt(material: &Material, model: &ContactModel) -> f64 {
-    let (limit, _) = stability_limit(material, model);
-    AGGREGATE_DT_PERIOD_FRACTION * limit / theory::DT_LIMIT_FRACTION
+    AGGREGATE_DT_PERIOD_FRACTION * ResolvedModel::single(*material, *model).fastest_period()
 }
 
 /// Closed-form (e, F_c) of an undamped head-on JKR pair at speed v, if the model has one.
@@ -304,7 +274,7 @@ pub fn pair_closed_form(
     model: &ContactModel,
     velocity: f64,
 ) -> Option<(f64, f64, f64)> {
-    let Normal::Jkr { detach } = model.normal else {
+    let Normal::Jkr(JkrNormal { detach }) = model.normal else {
         return None;
     };
     if !matches!(model.damping, Damping::None) {
@@ -434,8 +404,7 @@ fn parse_aggregate(c: &Ctx, t: &Table) -> Result<AggregateCase> {
     let velocity = c
         .f64_in(p, t, "velocity", |v| v > 0.0, "a relative speed > 0 m/s")?
         .ok_or_else(|| c.value_err("aggregate.velocity", "missing", "a relative speed > 0 m/s"))?;
-    let r = material.radius;
-    let brk = max_break_distance(&probe_system(&material, &model, 4.0 * r));
+    let brk = ResolvedModel::single(material, model).max_break_distance();
     let mut skins = vec![];
     match t.get("skins") {
         None => {}
@@ -592,11 +561,7 @@ fn orders(rungs: &[Rung], skip_last: bool) -> Orders {
 
 /// Short text of a model's slots.
 pub fn describe_model(model: &ContactModel) -> String {
-    let normal = match model.normal {
-        Normal::Jkr { detach } => format!("JKR (detach = {})", detach.name()),
-        Normal::Hertz => "Hertz".into(),
-        Normal::ThorntonNing { variant, .. } => format!("Thornton–Ning ({})", variant.name()),
-    };
+    let normal = model.normal.label();
     let damping = match model.damping {
         Damping::None => "no damping".to_string(),
         _ => "damped".to_string(),
@@ -719,18 +684,10 @@ pub fn run_pair(c: &PairCase, progress: &mut dyn FnMut(&str)) -> Result<CaseRepo
         })
         .collect();
     let default_dt = collide::default_dt(&c.material, &c.model, c.velocity);
-    let (limit, _) = stability_limit(&c.material, &c.model);
-    let fastest = limit / theory::DT_LIMIT_FRACTION;
+    let resolved = ResolvedModel::single(c.material, c.model);
+    let fastest = resolved.fastest_period();
     let by_period = theory::DT_AUTO_FRACTION * fastest;
-    let pp = PairParams::new(
-        PairProperties::same(&c.material),
-        c.material.poisson_ratio,
-        &c.model,
-    );
-    let (dc, dc_name) = match c.model.normal {
-        Normal::ThorntonNing { .. } => (pp.thornton_ning.yield_overlap, "δ_y"),
-        _ => (pp.jkr.critical_overlap, "δ_c"),
-    };
+    let (dc, dc_name) = resolved.overlap_scale(0);
     let by_overlap = collide::DT_PER_CRITICAL_OVERLAP * dc / c.velocity;
     let binds = if by_overlap < by_period {
         format!("the {dc_name}/v rule binds")
@@ -872,12 +829,14 @@ pub fn run_aggregate(c: &AggregateCase, progress: &mut dyn FnMut(&str)) -> Resul
         .collect();
     let by_period = aggregate_default_dt(&c.material, &c.model);
     let default_dt = aggregate_collision::default_dt(&c.material, &c.model, c.velocity);
-    let (limit, reason) = stability_limit(&c.material, &c.model);
+    let limit = ResolvedModel::single(c.material, c.model).step_limit();
     let monomer_rule = collide::default_dt(&c.material, &c.model, c.velocity);
     let rule = format!(
-        "collide --projectile/--target: min({AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {by_period:.3e} s, {} × δ_c/v) = {default_dt:.3e} s (stable limit {limit:.3e} s: {reason}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
-        limit / theory::DT_LIMIT_FRACTION,
+        "collide --projectile/--target: min({AGGREGATE_DT_PERIOD_FRACTION} × fastest period {:.4e} s = {by_period:.3e} s, {} × δ_c/v) = {default_dt:.3e} s (stable limit {:.3e} s: {}); the monomer rule of collide would give {monomer_rule:.3e} s (rung {:.2})",
+        limit.period,
         aggregate_collision::DT_PER_CRITICAL_OVERLAP,
+        limit.dt,
+        limit.reason,
         (c.dt_max / monomer_rule).log2()
     );
     let order = orders(&rungs, true);

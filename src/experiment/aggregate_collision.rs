@@ -27,15 +27,7 @@ pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.5;
 /// (the period part is [`crate::experiment::accuracy::aggregate_default_dt`]).
 pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
     let by_period = crate::experiment::accuracy::aggregate_default_dt(material, model);
-    let p = crate::contact::PairParams::new(
-        crate::material::PairProperties::same(material),
-        material.poisson_ratio,
-        model,
-    );
-    let dc = match model.normal {
-        crate::contact::Normal::ThorntonNing { .. } => p.thornton_ning.yield_overlap,
-        _ => p.jkr.critical_overlap,
-    };
+    let (dc, _) = crate::contact::ResolvedModel::single(*material, *model).overlap_scale(0);
     if velocity > 0.0 && dc > 0.0 {
         by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
     } else {
@@ -212,10 +204,9 @@ pub fn stop_times(
     velocity: f64,
 ) -> StopTimes {
     let r = material.radius;
-    let props = crate::material::PairProperties::same(material);
-    let pair = crate::contact::PairParams::new(props, material.poisson_ratio, model);
-    let t_n =
-        crate::theory::periods(&pair, model, material.mass_of(r), material.inertia_of(r)).normal;
+    let t_n = crate::contact::ResolvedModel::single(*material, *model)
+        .periods(0, 0)
+        .normal;
     let q = UnitQuaternion::identity();
     let reach = outer_radius(&centred(projectile, &q), r) + outer_radius(&centred(target, &q), r);
     let crossing = 2.0 * reach / (2.0 * r) * t_n;

@@ -1,8 +1,8 @@
 //! Head-on or off-axis collision of two monomers (`dustmd collide`).
 
-use crate::contact::{ContactModel, Normal};
+use crate::contact::{ContactModel, Normal, ResolvedModel};
 use crate::engine::observe::{Dissipation, EnergyBudget};
-use crate::engine::simulation::{dt_limit, RunOptions, Simulation};
+use crate::engine::simulation::{RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
@@ -88,14 +88,9 @@ pub struct CollisionResult {
 
 /// Default dt (s) for a collision at relative speed v.
 pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
-    let sys = two_monomers(material, model, 0.0, 0.0, 1e-9);
-    let (limit, _) = dt_limit(&sys);
-    let fastest = limit / theory::DT_LIMIT_FRACTION;
-    let p0 = &sys.pair_params[0];
-    let dc = match model.normal {
-        Normal::ThorntonNing { .. } => p0.thornton_ning.yield_overlap,
-        _ => p0.jkr.critical_overlap,
-    };
+    let resolved = ResolvedModel::single(*material, *model);
+    let fastest = resolved.fastest_period();
+    let (dc, _) = resolved.overlap_scale(0);
     let by_period = theory::DT_AUTO_FRACTION * fastest;
     if velocity > 0.0 && dc > 0.0 {
         by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
@@ -167,14 +162,11 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         },
     )?;
     let scale = energy_scale(&sim);
-    let p0 = sim.system.pair_params[0];
-    let period = theory::periods(
-        &p0,
-        &sim.system.model,
-        c.material.mass_of(r),
-        c.material.inertia_of(r),
-    )
-    .normal;
+    let period = sim
+        .system
+        .model
+        .periods_with(0, c.material.mass_of(r), c.material.inertia_of(r))
+        .normal;
     let time_cap = c.stick_periods * period;
     let (cap_f, approach_f) = (
         (time_cap / dt).ceil(),
@@ -340,4 +332,29 @@ pub fn sticking_threshold(
 /// True for a model whose normal slot is JKR.
 pub fn is_adhesive(model: &ContactModel) -> bool {
     matches!(model.normal, Normal::Jkr { .. })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{Damping, Detach};
+    use crate::material::PairProperties;
+
+    /// Collide's default dt sits below the (damped) limit of the resolved model (moved here
+    /// from `theory`, which no longer imports the experiments).
+    #[test]
+    fn default_dt_is_below_the_damped_limit() {
+        let m = Material::SILICA;
+        let eta = Damping::eta_from_t_vis(1e-7, PairProperties::same(&m).effective_modulus, 0.17);
+        for damping in [
+            Damping::None,
+            Damping::Constant { coefficient: 1.0 },
+            Damping::Viscoelastic { eta },
+        ] {
+            let mut model = ContactModel::jkr(Detach::Displacement);
+            model.damping = damping;
+            let limit = ResolvedModel::single(m, model).dt_limit();
+            assert!(default_dt(&m, &model, 0.1) < limit, "{damping:?}");
+        }
+    }
 }

@@ -1,6 +1,5 @@
 //! `dustmd run`: one scene, an energy time series and a summary.
 
-use crate::contact::Normal;
 use crate::engine::checkpoint::{self, Checkpoint, RunProgress, SceneIdentity};
 use crate::engine::observe::{centre_of_mass, least_squares_slope, EnergyBudget};
 use crate::engine::simulation::{RunOptions, Simulation};
@@ -253,21 +252,19 @@ impl DriftTracker {
     }
 }
 
-/// Name of the unit of [`energy_scale`]: "E_break" for JKR, "E0" otherwise.
+/// Name of the unit of [`energy_scale`]: the normal law's (JKR: "E_break"), else "E0".
 pub fn energy_unit(sim: &Simulation) -> &'static str {
-    match sim.system.model.normal {
-        Normal::Jkr { .. } => "E_break",
-        Normal::Hertz | Normal::ThorntonNing { .. } => "E0",
-    }
+    sim.system
+        .model
+        .energy_unit()
+        .map_or("E0", |(name, _)| name)
 }
 
 /// Energy scale of a simulation (J).
 pub fn energy_scale(sim: &Simulation) -> f64 {
-    match sim.system.model.normal {
-        Normal::Jkr { detach } => sim.system.pair_params[0].jkr.break_energy(detach),
-        Normal::Hertz | Normal::ThorntonNing { .. } => {
-            sim.energy().total().abs().max(f64::MIN_POSITIVE)
-        }
+    match sim.system.model.energy_unit() {
+        Some((_, scale)) => scale,
+        None => sim.energy().total().abs().max(f64::MIN_POSITIVE),
     }
 }
 

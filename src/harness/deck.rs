@@ -14,7 +14,6 @@
 //! tension is −fn1.
 
 use super::error::{HarnessError, Result};
-use crate::engine::simulation::max_break_distance;
 use crate::scene::{Scene, Stop};
 
 /// Format tag of the first token after `#` in the output file title.
@@ -44,12 +43,7 @@ pub fn default_print_every(steps: u64) -> u64 {
 /// Neighbour skin (m): the scene's, or the engine default (0.1 × smallest radius, at least
 /// 4 × the largest break distance), so both sides use the same.
 pub fn skin(scene: &Scene) -> f64 {
-    let sys = scene.build_system();
-    let brk = max_break_distance(&sys);
-    scene
-        .run
-        .skin
-        .unwrap_or_else(|| (0.1 * sys.min_radius()).max(4.0 * brk))
+    scene.skin()
 }
 
 /// Box margin (m) around the initial centres: 10 largest radii plus twice the distance the

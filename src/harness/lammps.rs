@@ -27,7 +27,7 @@
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
-use crate::contact::{Detach, Normal, Rolling, Sliding, Twisting};
+use crate::contact::{Detach, JkrNormal, Normal, Rolling, Sliding, Twisting};
 use crate::material::PairProperties;
 use crate::output::data_file::{DataFile, DataWriteOptions};
 use crate::scene::Scene;
@@ -108,17 +108,21 @@ fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &st
 /// Check that LAMMPS 29 Sep 2021 can express the scene's model; the error names the slot.
 pub fn check_model(scene: &Scene) -> Result<()> {
     let m = &scene.model;
-    if let Normal::ThorntonNing { .. } = m.normal {
+    // the normal laws with a LAMMPS mapping (the `normal` line of `write_lammps_deck`)
+    if !matches!(m.normal, Normal::Jkr(_) | Normal::Hertz(_)) {
         return Err(unsupported(
             scene,
             "model.normal",
-            "`thornton_ning` is not a pair_style granular normal model of LAMMPS 29 Sep 2021 (write the LIGGGHTS deck)",
+            format!(
+                "`{}` is not a pair_style granular normal model of LAMMPS 29 Sep 2021 (write the LIGGGHTS deck)",
+                m.normal.kind()
+            ),
             "kind = \"jkr\" (detach = \"force\") or \"hertz\"",
         ));
     }
-    if let Normal::Jkr {
+    if let Normal::Jkr(JkrNormal {
         detach: Detach::Displacement,
-    } = m.normal
+    }) = m.normal
     {
         return Err(unsupported(
             scene,
@@ -189,10 +193,7 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     let n_bodies = scene.bodies.len();
     let skin = deck::skin(scene);
     // the largest pull-off distance over body pairs (JKR only)
-    let pulloff = match scene.model.normal {
-        Normal::Jkr { .. } => crate::engine::simulation::max_break_distance(&sys),
-        Normal::Hertz | Normal::ThorntonNing { .. } => 0.0,
-    };
+    let pulloff = scene.resolve_model().max_break_distance();
     if skin < 4.0 * pulloff {
         return Err(unsupported(
             scene,
@@ -301,7 +302,8 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
                     num(mat.poisson_ratio),
                     num(units::lammps_jkr_cohesion(mat.surface_energy))
                 ),
-                Normal::Hertz | Normal::ThorntonNing { .. } => format!(
+                // (other laws are refused by `check_model`)
+                _ => format!(
                     "hertz/material {} {} {}",
                     num(mat.youngs_modulus),
                     num(eta_n0),

@@ -20,7 +20,7 @@
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
-use crate::contact::{Damping, Normal};
+use crate::contact::{Damping, Normal, TnNormal};
 use crate::engine::neighbor::NeighborList;
 use crate::material::PairProperties;
 use crate::output::data_file::{DataFile, DataWriteOptions};
@@ -108,7 +108,7 @@ fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &st
 /// Check that LIGGGHTS 3.8 can express the scene (with the given normal model); names the slot.
 pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result<()> {
     let m = &scene.model;
-    if tn.is_none() && !matches!(m.normal, Normal::Hertz) {
+    if tn.is_none() && !matches!(m.normal, Normal::Hertz(_)) {
         return Err(unsupported(
             scene,
             "model.normal",
@@ -230,16 +230,16 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
 /// Thornton–Ning slot is refused: LIGGGHTS computes its own variant.
 pub fn thornton_ning_of_scene(scene: &Scene) -> Result<Option<ThorntonNingDeckParams>> {
     match scene.model.normal {
-        Normal::ThorntonNing {
+        Normal::ThorntonNing(TnNormal {
             variant: crate::contact::TnVariant::Liggghts,
             yield_limit: crate::contact::YieldLimit::Ratio(yield_ratio),
-        } => Ok(Some(ThorntonNingDeckParams {
+        }) => Ok(Some(ThorntonNingDeckParams {
             yield_ratio,
             surface_energy_gamma: scene.material.surface_energy,
             restitution_dummy: 0.9,
             friction_dummy: 0.0,
         })),
-        Normal::ThorntonNing { .. } => Err(unsupported(
+        Normal::ThorntonNing(TnNormal { .. }) => Err(unsupported(
             scene,
             "model.normal.variant",
             "LIGGGHTS computes its own thornton_ning variant (incremental, adhesive, a_y = ratio r_i), not the textbook one",

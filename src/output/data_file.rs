@@ -104,7 +104,7 @@ impl DataFile {
                 id: k as u64 + 1,
                 kind: p.body[k] + 1,
                 diameter: 2.0 * p.radius[k],
-                density: sys.materials[sys.types[p.kind[k] as usize].material].density,
+                density: sys.model.materials[sys.model.types[p.kind[k] as usize].material].density,
                 position: p.position[k],
                 velocity: p.velocity[k],
                 omega: p.omega[k],

@@ -320,10 +320,10 @@ pub struct Sample {
 /// Analyse a final state (particles of the scene's system with the final positions,
 /// velocities, angular velocities).
 pub fn analyse(scene: &Scene, p: &Particles, v: f64) -> Sample {
-    let sys = scene.build_system();
-    let brk = crate::engine::simulation::max_break_distance(&sys);
+    let model = scene.resolve_model();
+    let brk = model.max_break_distance();
     let n = p.len();
-    let mut nl = NeighborList::new(2.0 * brk.max(1e-3 * sys.min_radius()));
+    let mut nl = NeighborList::new(2.0 * brk.max(1e-3 * model.min_radius()));
     nl.build(&p.position, &p.radius);
     let edges = (0..nl.len()).filter_map(|k| {
         let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);

@@ -30,7 +30,7 @@ use super::{
     live_output_checks, pair_state, positive, recorded_label, reproduce_check, speed_name, Case,
     Ctx, EngineRun, PairState, RefOutput, Run, Writer,
 };
-use crate::contact::{Detach, Normal};
+use crate::contact::{Detach, JkrNormal, Normal};
 use crate::harness::compare::Check;
 use crate::harness::deck::{self, num};
 use crate::harness::error::{HarnessError, Result};
@@ -182,9 +182,9 @@ fn check_scene(case: &Case, field: &str, sc: &Scene) -> Result<()> {
             .all(|b| b.monomers[0].y == 0.0 && b.monomers[0].z == 0.0)
         && matches!(
             sc.model.normal,
-            Normal::Jkr {
+            Normal::Jkr(JkrNormal {
                 detach: Detach::Force
-            }
+            })
         );
     if !ok {
         return Err(case.err(
@@ -283,7 +283,7 @@ pub(super) fn runs(case: &Case, with_probes: bool) -> Result<Vec<Run>> {
 /// Outcome of a two-monomer run: "stick" (contact alive at the end), "bounce" (apart and
 /// receding) or "no contact".
 pub fn outcome(out: &DeckOutput, run: &Run) -> Result<&'static str> {
-    let brk = crate::engine::simulation::max_break_distance(&run.scene.build_system());
+    let brk = run.scene.resolve_model().max_break_distance();
     Ok(match pair_state(out, brk)? {
         PairState::NeverTouched => "no contact",
         PairState::InContact => "stick",
@@ -335,8 +335,8 @@ pub fn bisect(
 }
 
 fn v_stick_theory(base: &Scene) -> f64 {
-    let sys = base.build_system();
-    let p = &sys.pair_params[0];
+    let model = base.resolve_model();
+    let p = &model.pairs[0];
     theory::sticking_velocity(&p.jkr, p.props.reduced_mass, Detach::Force)
 }
 

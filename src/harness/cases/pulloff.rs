@@ -83,7 +83,7 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     );
     let name = &case.name;
     let code = case.code().name();
-    let brk = crate::engine::simulation::max_break_distance(&run.scene.build_system());
+    let brk = run.scene.resolve_model().max_break_distance();
     let state = |o: &DeckOutput| -> Result<&'static str> {
         Ok(match pair_state(o, brk)? {
             PairState::InContact => "in contact",

@@ -188,8 +188,8 @@ fn describe(mode: Mode) -> &'static str {
 
 /// Closed-form (spring, limit) magnitudes of the LAMMPS law at a step.
 fn closed_form(scene: &Scene, mode: Mode, step: u64) -> (f64, f64) {
-    let sys = scene.build_system();
-    let p = &sys.pair_params[0];
+    let model = scene.resolve_model();
+    let p = &model.pairs[0];
     let dt = scene.time_step();
     let t = step as f64 * dt;
     let (b1, b2) = (&scene.bodies[0], &scene.bodies[1]);

@@ -19,7 +19,9 @@
 use super::headon::speed_scene;
 use super::{positive, speed_name, Case, Ctx, Run};
 use crate::contact::thornton_ning::restitution;
-use crate::contact::{ContactModel, Damping, Normal, ThorntonNing, TnVariant, YieldLimit};
+use crate::contact::{
+    ContactModel, Damping, Normal, ThorntonNing, TnNormal, TnVariant, YieldLimit,
+};
 use crate::experiment::collide::{collide, MonomerCollision};
 use crate::harness::compare::Check;
 use crate::harness::deck::{self, num};
@@ -98,10 +100,10 @@ pub(super) fn validate(case: &Case) -> Result<()> {
         && sc.bodies[0].monomers[0].x < sc.bodies[1].monomers[0].x
         && matches!(
             sc.model.normal,
-            Normal::ThorntonNing {
+            Normal::ThorntonNing(TnNormal {
                 variant: TnVariant::Liggghts,
                 ..
-            }
+            })
         );
     if !ok {
         return Err(case.err(
@@ -167,10 +169,10 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     let vy =
         ThorntonNing::new(TnVariant::Textbook, limit, &props).yield_velocity(props.reduced_mass);
     let model = ContactModel {
-        normal: Normal::ThorntonNing {
+        normal: Normal::ThorntonNing(TnNormal {
             variant: TnVariant::Textbook,
             yield_limit: limit,
-        },
+        }),
         damping: Damping::None,
         sliding: None,
         rolling: None,
