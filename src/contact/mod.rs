@@ -5,7 +5,6 @@
 //! dispatch per contact).
 
 pub mod damping;
-pub mod hertz;
 pub mod history;
 pub mod jkr;
 pub mod kernel;
@@ -19,9 +18,9 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 pub use damping::Damping;
-pub use hertz::{Hertz, HertzNormal};
 pub use history::{History, HistoryLayout};
 pub use jkr::{Detach, Jkr, JkrNormal};
+pub use normal::hertz::{self, Hertz, HertzNormal};
 pub use normal::{Normal, NormalModel, NormalPairs, NormalResult, NormalState};
 pub use resolved::{ParticleType, ResolvedModel};
 pub use thornton_ning::{ThorntonNing, TnNormal, TnState, TnVariant, YieldLimit};

@@ -253,12 +253,15 @@ macro_rules! normal_models {
     };
 }
 
+// Laws whose module lives in `contact/normal/` (a new law goes here).
+pub mod hertz;
+
 // The registration list: one line per normal law (`Variant(module::SpecType)`).
 normal_models! {
     /// JKR with hysteresis; contact forms at touch and breaks by the `detach` rule.
     Jkr(super::jkr::JkrNormal),
     /// Hertz, no adhesion; contact lives while δ > 0.
-    Hertz(super::hertz::HertzNormal),
+    Hertz(hertz::HertzNormal),
     /// Thornton–Ning elastic–perfectly-plastic (physics.md §6); contact lives while δ > 0.
     ThorntonNing(super::thornton_ning::TnNormal),
 }

@@ -1044,8 +1044,9 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
         return;
     }
     let n = dvec * (1.0 / d);
-    // JKR warm start: the linear extrapolation of the last two roots (one Halley step then
-    // nearly always suffices, also for undamped oscillations), else the last root
+    // solver warm start of an iterative law (JKR): the linear extrapolation of the last two
+    // roots (one Halley step then nearly always suffices, also for undamped oscillations),
+    // else the last root
     let solver = v.solver.at(k);
     let [u_prev, u_prev2] = *solver;
     let mut u = if u_prev2 > 0.0 {

@@ -50,9 +50,9 @@ pub const DEFAULT_SPEC: &str = include_str!("../../reference_inputs/accuracy/def
 /// Name of the built-in spec in messages and reports.
 pub const DEFAULT_SPEC_NAME: &str = "reference_inputs/accuracy/default.toml (built in)";
 
-/// Fraction of the fastest oscillation period that `collide --projectile/--target` uses as its
-/// default time step (src/cli.rs).
-pub const AGGREGATE_DT_PERIOD_FRACTION: f64 = 0.05;
+pub use crate::experiment::aggregate_collision::{
+    aggregate_default_dt, AGGREGATE_DT_PERIOD_FRACTION,
+};
 
 /// Largest number of halvings of a ladder (2^16 times the steps of the coarsest rung).
 pub const MAX_HALVINGS: u32 = 16;
@@ -261,11 +261,6 @@ pub fn default_skin(material: &Material, model: &ContactModel) -> Result<f64> {
         .validate()
         .map_err(|(slot, msg)| Error::param(slot, msg, "see the scene format in the README"))?;
     Ok(resolved.skin(None))
-}
-
-/// Default dt (s) of `collide --projectile/--target`: 0.05 × the fastest oscillation period.
-pub fn aggregate_default_dt(material: &Material, model: &ContactModel) -> f64 {
-    AGGREGATE_DT_PERIOD_FRACTION * ResolvedModel::single(*material, *model).fastest_period()
 }
 
 /// Closed-form (e, F_c) of an undamped head-on JKR pair at speed v, if the model has one.

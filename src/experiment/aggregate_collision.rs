@@ -22,11 +22,22 @@ use std::time::Instant;
 /// 4.4e-3, 6.9e-11 s (0.5 δ_c/v) 1.9e-3; 100 m/s: 5.4e-10 s −1.8e-1, 5e-12 s 2.1e-6.
 pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.5;
 
+/// Fraction of the fastest oscillation period that `collide --projectile/--target` uses as its
+/// default time step.
+pub const AGGREGATE_DT_PERIOD_FRACTION: f64 = 0.05;
+
+/// Default dt (s) of `collide --projectile/--target` by the period rule:
+/// [`AGGREGATE_DT_PERIOD_FRACTION`] × the fastest (damped) oscillation period.
+pub fn aggregate_default_dt(material: &Material, model: &ContactModel) -> f64 {
+    AGGREGATE_DT_PERIOD_FRACTION
+        * crate::contact::ResolvedModel::single(*material, *model).fastest_period()
+}
+
 /// Default time step (s) of an aggregate collision at relative speed v (m/s):
 /// `min(AGGREGATE_DT_PERIOD_FRACTION × fastest period, DT_PER_CRITICAL_OVERLAP × δ_c / v)`
-/// (the period part is [`crate::experiment::accuracy::aggregate_default_dt`]).
+/// (the period part is [`aggregate_default_dt`]).
 pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
-    let by_period = crate::experiment::accuracy::aggregate_default_dt(material, model);
+    let by_period = aggregate_default_dt(material, model);
     let (dc, _) = crate::contact::ResolvedModel::single(*material, *model).overlap_scale(0);
     if velocity > 0.0 && dc > 0.0 {
         by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)

@@ -1,8 +1,8 @@
 //! Hertz normal force without adhesion (Hertz 1882), SI units:
 //! `F = (4/3) E* sqrt(R) δ^(3/2)`, `U = (8/15) E* sqrt(R) δ^(5/2)`, contact radius `a = sqrt(Rδ)`.
 
-use super::normal::{NormalModel, NormalResult, NormalState, SpecReader};
-use super::PairParams;
+use super::{NormalModel, NormalResult, NormalState, SpecReader};
+use crate::contact::PairParams;
 use crate::material::{Material, PairProperties};
 use serde::Serialize;
 
