@@ -1,8 +1,10 @@
 //! Contact model: one slot per effect (normal, damping, sliding, rolling, twisting).
 //!
-//! A slot left empty is not computed and holds no history. The model is built once per run
-//! and validated; the per-contact kernel branches on run-constant enums only (no dynamic
-//! dispatch per contact).
+//! A slot left empty is not computed and holds no history. The spec ([`ContactModel`]) is
+//! resolved once per run over the particle types ([`ResolvedModel`]) and validated. The normal
+//! slot is one trait ([`NormalModel`], one module per law, registered in [`normal`]); the force
+//! kernel is monomorphised per law. The other slots are run-constant enums. There is no dynamic
+//! dispatch per contact. This module imports nothing from the engine.
 
 pub mod damping;
 pub mod history;
