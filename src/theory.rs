@@ -11,11 +11,12 @@ pub use crate::contact::thornton_ning::{
     yield_velocity as tn_yield_velocity,
 };
 
-// the time scales of the stability limit live with the engine that enforces them
-pub use crate::engine::stability::{
-    damped_step_factor, damping_ratios, periods, DampingRatios, Periods, DAMPING_RADIUS_FACTOR,
-    DT_AUTO_FRACTION, DT_LIMIT_FRACTION,
+pub use crate::contact::resolved::{
+    damped_step_factor, DampingRatios, Periods, StepLimit, DAMPING_RADIUS_FACTOR, DT_LIMIT_FRACTION,
 };
+
+/// Default fraction of the fastest period used for `dt = "auto"`.
+pub const DT_AUTO_FRACTION: f64 = 0.005;
 
 /// Undamped head-on sticking velocity of two monomers, `sqrt(2W/m*)`, W the make/break loss.
 pub fn sticking_velocity(jkr: &Jkr, reduced_mass: f64, detach: Detach) -> f64 {
@@ -192,7 +193,6 @@ pub fn report(material: &Material) -> TheoryReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::Twisting;
 
     #[test]
     fn silica_sticking_velocities_of_physics_md() {
@@ -211,22 +211,15 @@ mod tests {
     }
 
     /// Issue 13 item 1: the damped limit is the undamped one for ζ = 0 (same bits) and below
-    /// the relaxation time 2m*/c of every damping kind; collide's default dt sits below it.
+    /// the relaxation time 2m*/c of every damping kind. (Collide's default dt below it:
+    /// `experiment::collide` tests.)
     #[test]
     fn damping_shortens_the_stable_step() {
-        use crate::contact::Damping;
-        use crate::engine::system::{ParticleType, System};
-        use crate::experiment::collide::default_dt;
+        use crate::contact::{Damping, ResolvedModel};
         assert_eq!(damped_step_factor(0.0), 1.0);
         assert!((damped_step_factor(1e6) * 2e6 - 1.0).abs() < 1e-9);
         let m = Material::SILICA;
-        let limit = |model: ContactModel| {
-            let types = vec![ParticleType {
-                radius: m.radius,
-                material: 0,
-            }];
-            crate::engine::simulation::dt_limit(&System::new(vec![m], types, model, &[])).0
-        };
+        let limit = |model: ContactModel| ResolvedModel::single(m, model).dt_limit();
         let bare = ContactModel::jkr(Detach::Displacement);
         let undamped = limit(bare);
         assert_eq!(
@@ -244,7 +237,6 @@ mod tests {
             let c = damping.coefficient(report(&m).equilibrium_radius);
             let l = limit(model);
             assert!(l < 2.0 * m_red / c && l < undamped, "{damping:?}: {l:e}");
-            assert!(default_dt(&m, &model, 0.1) < l, "{damping:?}");
         }
     }
 
@@ -257,7 +249,7 @@ mod tests {
             (crate::contact::TwistShear::Full, 2.25e-13),
         ] {
             let mut model = ContactModel::jkr(Detach::Displacement);
-            model.twisting = Some(Twisting::Wada {
+            model.twisting = Some(crate::contact::Twisting::Wada {
                 modifier: 1.0,
                 shear,
             });

@@ -1,6 +1,6 @@
 //! The MD engine: particle state ([`system`]), neighbour search ([`neighbor`]), the persistent
 //! contact list ([`contact_list`]), force evaluation over the resolved contact model
-//! ([`forces`]), velocity-Verlet integration ([`integrate`]), the time scales of the stable step ([`stability`]), the simulation ([`simulation`]) and its one run loop with observers ([`pipeline`]),
+//! ([`forces`]), velocity-Verlet integration ([`integrate`]), the simulation ([`simulation`]) and its one run loop with observers ([`pipeline`]),
 //! observables ([`observe`]), the execution backend ([`backend`]) and the worker team ([`team`]). Restart files of `dustmd run` are
 //! [`crate::experiment::run::checkpoint`].
 //! The physics of a contact lives in [`crate::contact`], which imports nothing from here.
@@ -13,6 +13,5 @@ pub mod neighbor;
 pub mod observe;
 pub mod pipeline;
 pub mod simulation;
-pub mod stability;
 pub mod system;
 pub mod team;

@@ -24,20 +24,23 @@ use std::time::Instant;
 /// 4.4e-3, 6.9e-11 s (0.5 δ_c/v) 1.9e-3; 100 m/s: 5.4e-10 s −1.8e-1, 5e-12 s 2.1e-6.
 pub const DT_PER_CRITICAL_OVERLAP: f64 = 0.5;
 
+/// Fraction of the fastest oscillation period that `collide --projectile/--target` uses as its
+/// default time step.
+pub const AGGREGATE_DT_PERIOD_FRACTION: f64 = 0.05;
+
+/// Default dt (s) of `collide --projectile/--target` by the period rule:
+/// [`AGGREGATE_DT_PERIOD_FRACTION`] × the fastest (damped) oscillation period.
+pub fn aggregate_default_dt(material: &Material, model: &ContactModel) -> f64 {
+    AGGREGATE_DT_PERIOD_FRACTION
+        * crate::contact::ResolvedModel::single(*material, *model).fastest_period()
+}
+
 /// Default time step (s) of an aggregate collision at relative speed v (m/s):
 /// `min(AGGREGATE_DT_PERIOD_FRACTION × fastest period, DT_PER_CRITICAL_OVERLAP × δ_c / v)`
-/// (the period part is [`crate::experiment::accuracy::aggregate_default_dt`]).
+/// (the period part is [`aggregate_default_dt`]).
 pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
-    let by_period = crate::experiment::accuracy::aggregate_default_dt(material, model);
-    let p = crate::contact::PairParams::new(
-        crate::material::PairProperties::same(material),
-        material.poisson_ratio,
-        model,
-    );
-    let dc = match model.normal {
-        crate::contact::Normal::ThorntonNing { .. } => p.thornton_ning.yield_overlap,
-        _ => p.jkr.critical_overlap,
-    };
+    let by_period = aggregate_default_dt(material, model);
+    let (dc, _) = crate::contact::ResolvedModel::single(*material, *model).overlap_scale(0);
     if velocity > 0.0 && dc > 0.0 {
         by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
     } else {
@@ -229,10 +232,9 @@ pub fn stop_times(
     velocity: f64,
 ) -> StopTimes {
     let r = material.radius;
-    let props = crate::material::PairProperties::same(material);
-    let pair = crate::contact::PairParams::new(props, material.poisson_ratio, model);
-    let t_n =
-        crate::theory::periods(&pair, model, material.mass_of(r), material.inertia_of(r)).normal;
+    let t_n = crate::contact::ResolvedModel::single(*material, *model)
+        .periods(0, 0)
+        .normal;
     let q = UnitQuaternion::identity();
     let reach = outer_radius(&centred(projectile, &q), r) + outer_radius(&centred(target, &q), r);
     let crossing = 2.0 * reach / (2.0 * r) * t_n;

@@ -1,9 +1,12 @@
 //! Head-on or off-axis collision of two monomers (`dustmd collide`).
 
-use crate::contact::{ContactModel, Damping, Detach, Normal, PairParams, TnVariant, YieldLimit};
+use crate::contact::{
+    ContactModel, Damping, Detach, HertzNormal, JkrNormal, Normal, PairParams, ResolvedModel,
+    TnNormal, TnVariant, YieldLimit,
+};
 use crate::engine::observe::{Dissipation, EnergyBudget};
 use crate::engine::pipeline::{Control, Observer, Stop};
-use crate::engine::simulation::{dt_limit, Backend, KernelChoice, RunOptions, Simulation};
+use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
@@ -89,14 +92,9 @@ pub struct CollisionResult {
 
 /// Default dt (s) for a collision at relative speed v.
 pub fn default_dt(material: &Material, model: &ContactModel, velocity: f64) -> f64 {
-    let sys = two_monomers(material, model, 0.0, 0.0, 1e-9);
-    let (limit, _) = dt_limit(&sys);
-    let fastest = limit / theory::DT_LIMIT_FRACTION;
-    let p0 = &sys.pair_params[0];
-    let dc = match model.normal {
-        Normal::ThorntonNing { .. } => p0.thornton_ning.yield_overlap,
-        _ => p0.jkr.critical_overlap,
-    };
+    let resolved = ResolvedModel::single(*material, *model);
+    let fastest = resolved.fastest_period();
+    let (dc, _) = resolved.overlap_scale(0);
     let by_period = theory::DT_AUTO_FRACTION * fastest;
     if velocity > 0.0 && dc > 0.0 {
         by_period.min(DT_PER_CRITICAL_OVERLAP * dc / velocity)
@@ -169,14 +167,11 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
         },
     )?;
     let scale = energy_scale(&sim);
-    let p0 = sim.system.pair_params[0];
-    let period = theory::periods(
-        &p0,
-        &sim.system.model,
-        c.material.mass_of(r),
-        c.material.inertia_of(r),
-    )
-    .normal;
+    let period = sim
+        .system
+        .model
+        .periods_with(0, c.material.mass_of(r), c.material.inertia_of(r))
+        .normal;
     let time_cap = c.stick_periods * period;
     let (cap_f, approach_f) = (
         (time_cap / dt).ceil(),
@@ -500,11 +495,11 @@ impl ModelChoice {
             Family::Lammps => crate::preset::lammps_silica().model_for(&material),
         };
         let family_detach = match model.normal {
-            Normal::Jkr { detach } => detach,
+            Normal::Jkr(JkrNormal { detach }) => detach,
             _ => Detach::Displacement,
         };
         model.normal = self.normal_slot(self.detach.unwrap_or(family_detach))?;
-        if let Err((_, message, valid)) = material.check_for_model(&model) {
+        if let Err((_, message, valid)) = model.check_material(&material) {
             return Err(ModelChoiceError::MaterialForModel { message, valid });
         }
         if let Some(d) = &self.damping {
@@ -523,8 +518,8 @@ impl ModelChoice {
                 return Err(ModelChoiceError::YieldWithoutThorntonNing);
             }
             return Ok(match normal {
-                NormalLaw::Hertz => Normal::Hertz,
-                _ => Normal::Jkr { detach },
+                NormalLaw::Hertz => Normal::Hertz(HertzNormal),
+                _ => Normal::Jkr(JkrNormal { detach }),
             });
         }
         let yield_limit = match (self.yield_ratio, self.yield_stress) {
@@ -532,10 +527,10 @@ impl ModelChoice {
             (None, Some(p)) => YieldLimit::Stress(p),
             _ => return Err(ModelChoiceError::YieldLimit),
         };
-        Ok(Normal::ThorntonNing {
+        Ok(Normal::ThorntonNing(TnNormal {
             variant: self.tn_variant.unwrap_or(TnVariant::Textbook),
             yield_limit,
-        })
+        }))
     }
 }
 
@@ -598,7 +593,7 @@ pub fn closed_form(c: &MonomerCollision, family: Family) -> Option<ClosedForm> {
     let (material, model) = (&c.material, &c.model);
     let head_on_undamped = model.damping.is_none() && c.impact_parameter == 0.0;
     match model.normal {
-        Normal::ThorntonNing { variant, .. } => {
+        Normal::ThorntonNing(TnNormal { variant, .. }) => {
             let props = PairProperties::same(material);
             let tn = PairParams::new(props, material.poisson_ratio, model).thornton_ning;
             let restitution = (variant == TnVariant::Textbook && head_on_undamped).then(|| {
@@ -613,7 +608,7 @@ pub fn closed_form(c: &MonomerCollision, family: Family) -> Option<ClosedForm> {
                 restitution,
             })
         }
-        Normal::Jkr { detach } if head_on_undamped && family == Family::Jkr => {
+        Normal::Jkr(JkrNormal { detach }) if head_on_undamped && family == Family::Jkr => {
             let th = theory::report(material);
             let v_stick = match detach {
                 Detach::Displacement => th.displacement.v_stick,
@@ -657,9 +652,9 @@ mod tests {
         );
         assert_eq!(
             lammps.normal,
-            Normal::Jkr {
+            Normal::Jkr(JkrNormal {
                 detach: Detach::Force
-            }
+            })
         );
         // --detach replaces the family's rule, other slots stay
         let mut c = ModelChoice::family(Family::Lammps);
@@ -667,9 +662,9 @@ mod tests {
         let (_, m) = c.resolve().unwrap();
         assert_eq!(
             m.normal,
-            Normal::Jkr {
+            Normal::Jkr(JkrNormal {
                 detach: Detach::Displacement
-            }
+            })
         );
         assert_eq!(m.sliding, lammps.sliding);
     }
@@ -679,7 +674,7 @@ mod tests {
         let (_, m) = choice(|c| c.normal = Some(NormalLaw::Hertz))
             .resolve()
             .unwrap();
-        assert_eq!(m.normal, Normal::Hertz);
+        assert_eq!(m.normal, Normal::Hertz(HertzNormal));
         let e = choice(|c| {
             c.normal = Some(NormalLaw::Hertz);
             c.detach = Some(Detach::Force);
@@ -710,10 +705,10 @@ mod tests {
         let (_, m) = tn(Some(0.03), None).unwrap();
         assert_eq!(
             m.normal,
-            Normal::ThorntonNing {
+            Normal::ThorntonNing(TnNormal {
                 variant: TnVariant::Textbook,
                 yield_limit: YieldLimit::Ratio(0.03)
-            }
+            })
         );
     }
 
@@ -854,5 +849,24 @@ mod tests {
             panic!("no Thornton-Ning parameters");
         };
         assert_eq!(restitution, None);
+    }
+
+    /// Collide's default dt sits below the (damped) limit of the resolved model (moved here
+    /// from `theory`, which no longer imports the experiments).
+    #[test]
+    fn default_dt_is_below_the_damped_limit() {
+        use crate::material::PairProperties;
+        let m = Material::SILICA;
+        let eta = Damping::eta_from_t_vis(1e-7, PairProperties::same(&m).effective_modulus, 0.17);
+        for damping in [
+            Damping::None,
+            Damping::Constant { coefficient: 1.0 },
+            Damping::Viscoelastic { eta },
+        ] {
+            let mut model = ContactModel::jkr(Detach::Displacement);
+            model.damping = damping;
+            let limit = ResolvedModel::single(m, model).dt_limit();
+            assert!(default_dt(&m, &model, 0.1) < limit, "{damping:?}");
+        }
     }
 }

@@ -40,7 +40,7 @@ use bodies::parse_bodies;
 use model::material_and_model;
 use run::parse_run;
 
-use crate::contact::ContactModel;
+use crate::contact::{ContactModel, ParticleType, ResolvedModel};
 use crate::error::{Error, Result};
 use crate::material::{Material, PairProperties};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -264,11 +264,7 @@ impl Scene {
     pub fn time_step(&self) -> f64 {
         match self.run.dt {
             TimeStep::Fixed(dt) => dt,
-            TimeStep::Auto { fraction } => {
-                let sys = self.build_system();
-                let (limit, _) = crate::engine::simulation::dt_limit(&sys);
-                limit / crate::theory::DT_LIMIT_FRACTION * fraction
-            }
+            TimeStep::Auto { fraction } => self.resolve_model().fastest_period() * fraction,
         }
     }
 
@@ -310,12 +306,12 @@ impl Scene {
         )
     }
 
-    /// Build the particle system (types: one per distinct radius).
-    pub fn build_system(&self) -> crate::engine::system::System {
-        use crate::engine::system::{ParticleSpec, ParticleType, System};
+    /// Particle types (one per distinct body radius, in order of first use) and the type of
+    /// each body.
+    fn particle_types(&self) -> (Vec<ParticleType>, Vec<usize>) {
         let mut types: Vec<ParticleType> = vec![];
-        let mut specs = vec![];
-        for (b, body) in self.bodies.iter().enumerate() {
+        let mut of_body = Vec::with_capacity(self.bodies.len());
+        for body in &self.bodies {
             let kind = match types.iter().position(|t| t.radius == body.radius) {
                 Some(k) => k,
                 None => {
@@ -326,6 +322,30 @@ impl Scene {
                     types.len() - 1
                 }
             };
+            of_body.push(kind);
+        }
+        (types, of_body)
+    }
+
+    /// The scene's contact model resolved over its particle types: periods, time-step limit,
+    /// break distance and skin without building the particles.
+    pub fn resolve_model(&self) -> ResolvedModel {
+        ResolvedModel::new(vec![self.material], self.particle_types().0, self.model)
+    }
+
+    /// Neighbour skin (m): `run.skin`, or the engine default (0.1 × smallest radius, at least
+    /// 4 × the largest break distance).
+    pub fn skin(&self) -> f64 {
+        self.resolve_model().skin(self.run.skin)
+    }
+
+    /// Build the particle system (types: one per distinct radius).
+    pub fn build_system(&self) -> crate::engine::system::System {
+        use crate::engine::system::{ParticleSpec, System};
+        let (types, of_body) = self.particle_types();
+        let mut specs = vec![];
+        for (b, body) in self.bodies.iter().enumerate() {
+            let kind = of_body[b];
             let n = body.monomers.len() as f64;
             let com = body.monomers.iter().fold(Vector3::zeros(), |a, x| a + x) / n;
             for (m, x) in body.monomers.iter().enumerate() {
@@ -348,7 +368,10 @@ impl Scene {
                 });
             }
         }
-        System::new(vec![self.material], types, self.model, &specs)
+        System::from_model(
+            ResolvedModel::new(vec![self.material], types, self.model),
+            &specs,
+        )
     }
 
     /// Reduced properties of two default monomers of the scene's material.

@@ -2,11 +2,11 @@
 //! slots (normal, damping, sliding, rolling, twisting), validated against the material.
 
 use super::input::{join, non_negative, positive, Ctx};
+use crate::contact::normal::SpecReader;
 use crate::contact::{
-    ContactModel, Damping, Detach, Normal, Rolling, Sliding, ThorntonNing, TnVariant, TwistShear,
-    Twisting, YieldLimit,
+    ContactModel, Damping, Detach, Normal, Rolling, Sliding, TwistShear, Twisting,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::material::{Material, PairProperties};
 use std::path::Path;
 use toml::{Table, Value};
@@ -44,7 +44,7 @@ pub(super) fn material_and_model(c: &Ctx, doc: &Table) -> Result<(Material, Cont
             "see the README, scene format",
         ));
     }
-    if let Err((field, msg, valid)) = material.check_for_model(&model) {
+    if let Err((field, msg, valid)) = model.check_material(&material) {
         return Err(c.value_err(&join("material", field), msg, valid));
     }
     Ok((material, model))
@@ -142,29 +142,10 @@ fn parse_model(
     let mut model = base;
     if let Some(t) = c.table("model", m, "normal")? {
         let p = "model.normal";
-        let kind = c.kind(p, t, &["jkr", "hertz", "thornton_ning"])?;
-        model.normal = match kind {
-            "jkr" => {
-                c.known(p, t, &["kind", "detach"])?;
-                let detach = match c.str_opt(p, t, "detach")? {
-                    None | Some("displacement") => Detach::Displacement,
-                    Some("force") => Detach::Force,
-                    Some(o) => {
-                        return Err(c.value_err(
-                            &join(p, "detach"),
-                            format!("unknown detach rule `{o}`"),
-                            "\"displacement\" (break at -delta_c) or \"force\" (LAMMPS, break at -delta_po)",
-                        ))
-                    }
-                };
-                Normal::Jkr { detach }
-            }
-            "thornton_ning" => parse_thornton_ning(c, t, material)?,
-            _ => {
-                c.known(p, t, &["kind"])?;
-                Normal::Hertz
-            }
-        };
+        let kind = c.kind(p, t, Normal::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.normal = Normal::parse(kind, &reader, material)
+            .expect("`kind` was checked against Normal::KINDS")?;
     }
     if let Some(t) = c.table("model", m, "damping")? {
         let p = "model.damping";
@@ -310,64 +291,35 @@ fn parse_model(
     Ok(model)
 }
 
-/// `normal = { kind = "thornton_ning", variant = "textbook"|"liggghts", yield_stress | yield_ratio }`.
-fn parse_thornton_ning(c: &Ctx, t: &Table, material: &Material) -> Result<Normal> {
-    let p = "model.normal";
-    c.known(p, t, &["kind", "variant", "yield_stress", "yield_ratio"])?;
-    let variant = match c.str_opt(p, t, "variant")? {
-        None | Some("textbook") => TnVariant::Textbook,
-        Some("liggghts") => TnVariant::Liggghts,
-        Some(o) => {
-            return Err(c.value_err(
-                &join(p, "variant"),
-                format!("unknown variant `{o}`"),
-                "\"textbook\" (Thornton & Ning 1998, no adhesion; default) or \"liggghts\" (LIGGGHTS 3.8 model thornton_ning)",
-            ))
-        }
-    };
-    let stress = c.f64_in(
-        p,
-        t,
-        "yield_stress",
-        positive,
-        "> 0 Pa (limiting contact pressure p_y)",
-    )?;
-    let ratio = c.f64_in(
-        p,
-        t,
-        "yield_ratio",
-        crate::contact::thornton_ning::yield_ratio_is_valid,
-        "0 < yield_ratio <= 1 (a_y = ratio r_i)",
-    )?;
-    let yield_limit = match (stress, ratio) {
-        (Some(s), None) => YieldLimit::Stress(s),
-        (None, Some(q)) => YieldLimit::Ratio(q),
-        _ => {
-            return Err(c.value_err(
-                p,
-                "give exactly one of `yield_stress` and `yield_ratio`",
-                "yield_stress (Pa, p_y) or yield_ratio (a_y/r_i, 0 < ratio <= 1)",
-            ))
-        }
-    };
-    if variant == TnVariant::Liggghts && stress.is_some() {
-        return Err(c.value_err(
-            &join(p, "yield_stress"),
-            "the liggghts variant takes a yield ratio, as LIGGGHTS coefficientYieldRatio",
-            "yield_ratio (a_y = ratio r_i, 0 < ratio <= 1)",
-        ));
+/// A `[model.<slot>]` table seen by a slot's own parser ([`SpecReader`]): errors name the
+/// file and the key path.
+struct TableReader<'a> {
+    c: &'a Ctx<'a>,
+    prefix: &'a str,
+    t: &'a Table,
+}
+
+impl SpecReader for TableReader<'_> {
+    type Error = Error;
+
+    fn known(&self, allowed: &[&str]) -> Result<()> {
+        self.c.known(self.prefix, self.t, allowed)
     }
-    let tn = ThorntonNing::new(variant, yield_limit, &PairProperties::same(material));
-    if let Err(m) = tn.check() {
-        let key = if stress.is_some() {
-            "yield_stress"
+
+    fn str_opt(&self, key: &str) -> Result<Option<&str>> {
+        self.c.str_opt(self.prefix, self.t, key)
+    }
+
+    fn f64_in(&self, key: &str, ok: fn(f64) -> bool, valid: &str) -> Result<Option<f64>> {
+        self.c.f64_in(self.prefix, self.t, key, ok, valid)
+    }
+
+    fn error(&self, key: &str, message: String, valid: &str) -> Error {
+        let path = if key.is_empty() {
+            self.prefix.to_string()
         } else {
-            "yield_ratio"
+            join(self.prefix, key)
         };
-        return Err(c.value_err(&join(p, key), m, "a yield limit giving p_y > 0"));
+        self.c.value_err(&path, message, valid)
     }
-    Ok(Normal::ThorntonNing {
-        variant,
-        yield_limit,
-    })
 }
