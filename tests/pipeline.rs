@@ -5,10 +5,10 @@
 
 mod common;
 
+use common::{elastic_ball, stir};
 use dustmd::engine::pipeline::{ContactEvent, Control, Observer, Stop, StopReason};
 use dustmd::engine::simulation::{Backend, RunOptions, Simulation};
 use dustmd::error::Result;
-use common::{elastic_ball, stir};
 use dustmd::experiment::bench::effect_configs;
 
 /// A stirred Wada ball: contacts are made and broken within a few hundred steps.
