@@ -99,7 +99,7 @@ impl Error {
                 valid,
                 at: None,
             } if file == text_file => {
-                let at = crate::scene::locate(text, &key);
+                let at = locate(text, &key);
                 Error::SceneValue {
                     file,
                     key,
@@ -168,4 +168,52 @@ pub struct Mismatch {
     /// Its value (or hash) in the checkpoint and in the scene.
     pub checkpoint: String,
     pub current: String,
+}
+
+/// Line and column (1-based, column in characters) of a key path such as `run.dt` or
+/// `bodies[1].velocity[2]` in TOML text: of the key of a table entry, of the element for an
+/// index; the deepest part of the path that exists (an unknown or missing key points at its
+/// table). `None` when the text does not parse or the path's first key is absent.
+pub fn locate(text: &str, key_path: &str) -> Option<(usize, usize)> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let mut found: Option<usize> = None;
+    'path: for segment in key_path.split('.') {
+        let (name, indices) = match segment.find('[') {
+            Some(k) => (&segment[..k], &segment[k..]),
+            None => (segment, ""),
+        };
+        let Some((key, value)) = table.iter().find(|(k, _)| k.get_ref() == name) else {
+            break;
+        };
+        found = Some(key.span().start);
+        let mut value = value;
+        for index in indices
+            .split(['[', ']'])
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse::<usize>())
+        {
+            let (Ok(index), DeValue::Array(items)) = (index, value.get_ref()) else {
+                break 'path;
+            };
+            let Some(item) = items.get(index) else {
+                break 'path;
+            };
+            found = Some(item.span().start);
+            value = item;
+        }
+        match value.get_ref() {
+            DeValue::Table(t) => table = t,
+            _ => break,
+        }
+    }
+    let offset = found?;
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before[before.rfind('\n').map_or(0, |k| k + 1)..]
+        .chars()
+        .count()
+        + 1;
+    Some((line, col))
 }

@@ -31,7 +31,7 @@ mod input;
 mod model;
 mod run;
 
-pub use input::locate;
+pub use crate::error::locate;
 pub(crate) use input::{join, parse_toml, Ctx};
 pub use model::material_and_model_of;
 pub use run::MAX_STEPS;
