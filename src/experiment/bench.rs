@@ -319,12 +319,7 @@ pub fn memory_reports(ball_radius: f64) -> Result<Vec<(String, MemoryReport)>> {
         let model = configs[row].1;
         let mut sim = Simulation::new(
             elastic_ball(&model, ball_radius)?,
-            RunOptions {
-                dt: 5e-11,
-                skin: None,
-                backend: Backend::Serial,
-                kernel: KernelChoice::Specialized,
-            },
+            RunOptions::new(5e-11, Backend::Serial),
         )?;
         sim.step()?;
         let label = if row == 4 {

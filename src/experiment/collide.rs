@@ -6,7 +6,7 @@ use crate::contact::{
 };
 use crate::engine::observe::{Dissipation, EnergyBudget};
 use crate::engine::pipeline::{Control, Observer, Stop};
-use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
+use crate::engine::simulation::{Backend, RunOptions, Simulation};
 use crate::engine::system::{ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{drift, energy_scale, energy_unit, EnergyDrift, EnergyRow};
@@ -157,15 +157,7 @@ pub fn collide(c: &MonomerCollision) -> Result<CollisionResult> {
     let dt =
         c.dt.unwrap_or_else(|| default_dt(&c.material, &c.model, c.velocity));
     let sys = two_monomers(&c.material, &c.model, c.velocity, c.impact_parameter, c.gap);
-    let mut sim = Simulation::new(
-        sys,
-        RunOptions {
-            dt,
-            skin: None,
-            backend: Backend::Serial,
-            kernel: KernelChoice::Specialized,
-        },
-    )?;
+    let mut sim = Simulation::new(sys, RunOptions::new(dt, Backend::Serial))?;
     let scale = energy_scale(&sim);
     let period = sim
         .system

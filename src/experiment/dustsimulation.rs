@@ -12,7 +12,7 @@
 use crate::contact::TwistShear;
 use crate::engine::observe::Dissipation;
 use crate::engine::pipeline::{Stop, StopReason};
-use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
+use crate::engine::simulation::{Backend, RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{labels, Interface};
 use crate::fragments::{self, OutcomeThresholds};
@@ -75,15 +75,7 @@ pub fn scene(data: &Path, shear: TwistShear) -> Result<Scene> {
 
 /// Run the protocol on `scene` (two bodies) at time step `dt` (s).
 pub fn run(scene: &Scene, dt: f64) -> Result<ReferenceRun> {
-    let mut sim = Simulation::new(
-        scene.build_system(),
-        RunOptions {
-            dt,
-            skin: None,
-            backend: Backend::Serial,
-            kernel: KernelChoice::Specialized,
-        },
-    )?;
+    let mut sim = Simulation::new(scene.build_system(), RunOptions::new(dt, Backend::Serial))?;
     let p = &sim.system.particles;
     let n = p.len();
     let n_a = p.body.iter().filter(|&&b| b == 0).count();

@@ -13,7 +13,7 @@
 use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::channel::{Channel, Dissipation};
 use crate::contact::ContactModel;
-use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
+use crate::engine::simulation::{Backend, RunOptions, Simulation};
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision, ChannelSample};
 use crate::experiment::fit::{self, PowerLaw};
@@ -554,12 +554,7 @@ impl SweepSpec {
                 ..base.clone()
             };
             let sys = aggregate_collision::build(&c).map_err(|e| at(what(), e))?;
-            let opts = RunOptions {
-                dt: c.dt,
-                skin: None,
-                backend: Backend::Serial,
-                kernel: KernelChoice::Specialized,
-            };
+            let opts = RunOptions::new(c.dt, Backend::Serial);
             Simulation::new(sys, opts).map_err(|e| at(what(), e))?;
         }
         Ok(())
@@ -683,12 +678,7 @@ pub fn estimate(spec: &SweepSpec, probe_steps: u64, jobs: usize) -> Result<Estim
     let monomers = sys.particles.len();
     let mut sim = crate::engine::simulation::Simulation::new(
         sys,
-        crate::engine::simulation::RunOptions {
-            dt: probe.dt,
-            skin: None,
-            backend: Backend::Serial,
-            kernel: KernelChoice::Specialized,
-        },
+        crate::engine::simulation::RunOptions::new(probe.dt, Backend::Serial),
     )?;
     let start = std::time::Instant::now();
     sim.advance(probe_steps)?;
