@@ -47,6 +47,18 @@ pub struct BenchArgs {
     /// Monomers per aggregate of --bam2.
     #[arg(long, default_value_t = 5000)]
     bam2_monomers: usize,
+    /// The study scene of the science campaign: two hcp lattice aggregates of 2e4 monomers each
+    /// (filling 0.55), preset seizinger_silicate, dt 2e-10 s, head-on at 0.03 m/s,
+    /// --study-steps per round, --rounds interleaved: monomer-steps/s on 1 thread booked and
+    /// unbooked and on 2 threads.
+    #[arg(long)]
+    study: bool,
+    /// Monomers per aggregate of --study.
+    #[arg(long, default_value_t = 20000)]
+    study_monomers: usize,
+    /// Steps per round of --study.
+    #[arg(long, default_value_t = 200)]
+    study_steps: u64,
 }
 
 pub fn execute(args: BenchArgs) -> anyhow::Result<ExitCode> {
@@ -61,7 +73,21 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<ExitCode> {
         vs_lammps_steps,
         bam2,
         bam2_monomers,
+        study,
+        study_monomers,
+        study_steps,
     } = args;
+    if study {
+        use dustmd::experiment::bench;
+        let r = bench::study_collision(study_monomers, study_steps, rounds.max(1), &mut |l| {
+            eprintln!("{l}")
+        })?;
+        print!("{}", bench::study_table(&r));
+        if let Some(f) = &json {
+            output::write_json(f, &r)?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     if bam2 {
         use dustmd::experiment::bench;
         let r = bench::bam2_collision(bam2_monomers, steps, rounds.max(1), &mut |l| {

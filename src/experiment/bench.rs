@@ -629,6 +629,201 @@ pub fn bam2_collision(
     })
 }
 
+/// One configuration of [`study_collision`]: threads, booking, and the rate of its fastest round.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyRow {
+    /// Worker threads (1: serial backend; 2: the team backend in a 2-thread pool).
+    pub threads: usize,
+    /// Energy booking on (the production kernel) or off.
+    pub booked: bool,
+    /// Monomer-steps per second of wall time, fastest round.
+    pub monomer_steps_per_s: f64,
+    /// Wall time of every round (s).
+    pub round_seconds: Vec<f64>,
+}
+
+/// Result of `dustmd bench --study` (issue 10 item 5).
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyBench {
+    /// Monomers in the scene (both bodies).
+    pub monomers: usize,
+    /// Live contacts at the start of a round.
+    pub contacts: u32,
+    pub steps: u64,
+    /// Time step (s) and impact speed (m/s).
+    pub dt: f64,
+    pub velocity: f64,
+    pub rows: Vec<StudyRow>,
+}
+
+/// The study scene of issue 14 in one collision: two hcp lattice aggregates of
+/// `monomers_each` silica monomers, filling 0.55, preset `seizinger_silicate`, dt 2e-10 s,
+/// head-on at 0.03 m/s from a 1e-10 m gap. Each configuration (1 thread booked and unbooked,
+/// 2 threads booked) runs `steps` steps from the same initial state, `rounds` times,
+/// interleaved; the fastest round counts. (The lane kernel of issue 10 item 1 does not exist
+/// yet: when it does, it becomes one more configuration here.)
+pub fn study_collision(
+    monomers_each: usize,
+    steps: u64,
+    rounds: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<StudyBench> {
+    use crate::aggregate::{Geometry, Kind, Packing, Size, Spec};
+    use crate::experiment::aggregate_collision::{self, AggregateCollision};
+    if steps == 0 || monomers_each == 0 {
+        return Err(crate::error::Error::param(
+            "steps, monomers",
+            format!("{steps} steps, {monomers_each} monomers"),
+            ">= 1 of each",
+        ));
+    }
+    let preset = crate::preset::seizinger_silicate();
+    let material = preset.material;
+    let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {
+        Ok(aggregate::generate(&Spec {
+            kind: Kind::Lattice {
+                packing: Packing::Hcp,
+                filling: Some(0.55),
+            },
+            size: Size::Monomers(monomers_each),
+            seed,
+            geometry: Geometry::equilibrium(&material),
+        })?
+        .positions)
+    };
+    let (dt, velocity) = (2e-10, 0.03);
+    let collision = AggregateCollision {
+        material,
+        model: preset.model(),
+        projectile: gen(1)?,
+        target: gen(2)?,
+        orientation_projectile: UnitQuaternion::identity(),
+        orientation_target: UnitQuaternion::identity(),
+        velocity,
+        impact_parameter: 0.0,
+        dt,
+        gap: 1e-10,
+        time_cap: 0.0,
+        hold_steps: 0,
+        settle_time: 0.0,
+        thresholds: Default::default(),
+        record_every: 0,
+        parallel: false,
+        dump: None,
+    };
+    let initial = aggregate_collision::build(&collision)?;
+    let configs = [(1, true), (1, false), (2, true)];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| crate::error::Error::param("threads", e.to_string(), "a 2-thread pool"))?;
+    let mut rows: Vec<StudyRow> = configs
+        .iter()
+        .map(|&(threads, booked)| StudyRow {
+            threads,
+            booked,
+            monomer_steps_per_s: 0.0,
+            round_seconds: vec![],
+        })
+        .collect();
+    let (mut monomers, mut contacts) = (0, 0);
+    for round in 0..rounds.max(1) {
+        for row in rows.iter_mut() {
+            progress(&format!(
+                "study: round {}/{}, {} thread(s), {}",
+                round + 1,
+                rounds.max(1),
+                row.threads,
+                if row.booked { "booked" } else { "unbooked" }
+            ));
+            let opts = RunOptions {
+                kernel: if row.booked {
+                    KernelChoice::Specialized
+                } else {
+                    KernelChoice::Unbooked
+                },
+                ..RunOptions::new(
+                    dt,
+                    if row.threads > 1 {
+                        Backend::Team
+                    } else {
+                        Backend::Serial
+                    },
+                )
+            };
+            let t = pool.install(|| -> Result<f64> {
+                let mut sim = Simulation::new(initial.clone(), opts)?;
+                monomers = sim.system.particles.len();
+                contacts = sim.last.active;
+                let t0 = Instant::now();
+                sim.advance(steps)?;
+                Ok(t0.elapsed().as_secs_f64())
+            })?;
+            row.round_seconds.push(t);
+        }
+    }
+    for row in rows.iter_mut() {
+        let fastest = row
+            .round_seconds
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        row.monomer_steps_per_s = monomers as f64 * steps as f64 / fastest;
+    }
+    Ok(StudyBench {
+        monomers,
+        contacts,
+        steps,
+        dt,
+        velocity,
+        rows,
+    })
+}
+
+/// Text report of [`study_collision`].
+pub fn study_table(r: &StudyBench) -> String {
+    use std::fmt::Write;
+    let mut s = format!(
+        "scene: two hcp lattice aggregates (filling 0.55), {} monomers, {} contacts, head-on at {} m/s, seizinger_silicate (Wada), dt {:.0e} s, {} steps per round, fastest of {} interleaved rounds\n",
+        r.monomers,
+        r.contacts,
+        r.velocity,
+        r.dt,
+        r.steps,
+        r.rows.first().map_or(0, |row| row.round_seconds.len())
+    );
+    for row in &r.rows {
+        let _ = writeln!(
+            s,
+            "{:<34} {:>14.4e} monomer-steps/s",
+            format!(
+                "dustmd, {} thread{}, {}",
+                row.threads,
+                if row.threads > 1 { "s" } else { "" },
+                if row.booked {
+                    "booked"
+                } else {
+                    "no energy booking"
+                }
+            ),
+            row.monomer_steps_per_s
+        );
+    }
+    if let (Some(one), Some(two)) = (
+        r.rows.iter().find(|x| x.threads == 1 && x.booked),
+        r.rows.iter().find(|x| x.threads == 2 && x.booked),
+    ) {
+        let _ = writeln!(
+            s,
+            "{:<34} {:>14.2}",
+            "2 threads / 1 thread (booked)",
+            two.monomer_steps_per_s / one.monomer_steps_per_s
+        );
+    }
+    s.push_str("lane kernel (issue 10 item 1): not built yet; it will be a further row\n");
+    s
+}
+
 /// Text report of the BAM2 benchmark.
 pub fn bam2_table(r: &Bam2Bench) -> String {
     format!(
@@ -650,6 +845,22 @@ pub fn bam2_table(r: &Bam2Bench) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn study_bench_runs_every_configuration_on_the_same_scene() {
+        let r = study_collision(60, 5, 1, &mut |_| {}).unwrap();
+        assert!(r.monomers >= 100, "{}", r.monomers);
+        assert_eq!(r.rows.len(), 3);
+        assert!(r.rows.iter().all(|x| x.round_seconds.len() == 1
+            && x.monomer_steps_per_s.is_finite()
+            && x.monomer_steps_per_s > 0.0));
+        let t = study_table(&r);
+        assert!(
+            t.contains("2 threads / 1 thread") && t.contains("no energy booking"),
+            "{t}"
+        );
+        assert!(study_collision(60, 0, 1, &mut |_| {}).is_err());
+    }
 
     /// The benchmark ball is the library generator's full hcp lattice (no site left out, so no
     /// draw of the generator matters), centred, every lattice contact at the JKR equilibrium.
