@@ -478,6 +478,48 @@ pub fn scaling_table(rows: &[ScalingRow]) -> String {
     s
 }
 
+/// Two aggregates of one generator kind (seeds 1 and 2, `monomers_each` silica monomers each),
+/// preset `seizinger_silicate`, head-on at `velocity` (m/s) from a 1e-10 m gap (the closest
+/// monomers touch within a few steps), no stop rule: the benchmark collisions.
+fn head_on_pair(
+    kind: aggregate::Kind,
+    monomers_each: usize,
+    dt: f64,
+    velocity: f64,
+) -> Result<crate::experiment::aggregate_collision::AggregateCollision> {
+    use crate::aggregate::{Geometry, Size, Spec};
+    let preset = crate::preset::seizinger_silicate();
+    let material = preset.material;
+    let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {
+        Ok(aggregate::generate(&Spec {
+            kind,
+            size: Size::Monomers(monomers_each),
+            seed,
+            geometry: Geometry::equilibrium(&material),
+        })?
+        .positions)
+    };
+    Ok(crate::experiment::aggregate_collision::AggregateCollision {
+        material,
+        model: preset.model(),
+        projectile: gen(1)?,
+        target: gen(2)?,
+        orientation_projectile: UnitQuaternion::identity(),
+        orientation_target: UnitQuaternion::identity(),
+        velocity,
+        impact_parameter: 0.0,
+        dt,
+        gap: 1e-10,
+        time_cap: 0.0,
+        hold_steps: 0,
+        settle_time: 0.0,
+        thresholds: Default::default(),
+        record_every: 0,
+        parallel: false,
+        dump: None,
+    })
+}
+
 /// Result of the BAM2 collision benchmark (issue 6's Wada/Seizinger target scene).
 #[derive(Debug, Clone, Serialize)]
 pub struct Bam2Bench {
@@ -517,8 +559,8 @@ pub fn bam2_collision(
     rounds: usize,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Bam2Bench> {
-    use crate::aggregate::{self, Geometry, Kind, Size, Spec};
-    use crate::experiment::aggregate_collision::{self, AggregateCollision};
+    use crate::aggregate::Kind;
+    use crate::experiment::aggregate_collision;
     if steps == 0 {
         return Err(crate::error::Error::param(
             "steps",
@@ -526,39 +568,9 @@ pub fn bam2_collision(
             ">= 1 steps per round",
         ));
     }
-    let preset = crate::preset::seizinger_silicate();
-    let material = preset.material;
-    let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {
-        let x = aggregate::generate(&Spec {
-            kind: Kind::Bam2,
-            size: Size::Monomers(monomers_each),
-            seed,
-            geometry: Geometry::equilibrium(&material),
-        })?
-        .positions;
-        Ok(x)
-    };
     let (dt, velocity) = (3e-10, 1.0);
-    let collision = AggregateCollision {
-        material,
-        model: preset.model(),
-        projectile: gen(1)?,
-        target: gen(2)?,
-        orientation_projectile: UnitQuaternion::identity(),
-        orientation_target: UnitQuaternion::identity(),
-        velocity,
-        impact_parameter: 0.0,
-        dt,
-        // the closest monomers touch within the first step
-        gap: 1e-10,
-        time_cap: 0.0,
-        hold_steps: 0,
-        settle_time: 0.0,
-        thresholds: Default::default(),
-        record_every: 0,
-        parallel: false,
-        dump: None,
-    };
+    // the closest monomers touch within the first step
+    let collision = head_on_pair(Kind::Bam2, monomers_each, dt, velocity)?;
     let mut round_seconds = vec![];
     let mut unbooked_seconds = vec![];
     let (mut contacts_start, mut contacts_end, mut monomers, mut builds) = (0, 0, 0, 0);
@@ -668,8 +680,8 @@ pub fn study_collision(
     rounds: usize,
     progress: &mut dyn FnMut(&str),
 ) -> Result<StudyBench> {
-    use crate::aggregate::{Geometry, Kind, Packing, Size, Spec};
-    use crate::experiment::aggregate_collision::{self, AggregateCollision};
+    use crate::aggregate::{Kind, Packing};
+    use crate::experiment::aggregate_collision;
     if steps == 0 || monomers_each == 0 {
         return Err(crate::error::Error::param(
             "steps, monomers",
@@ -677,40 +689,12 @@ pub fn study_collision(
             ">= 1 of each",
         ));
     }
-    let preset = crate::preset::seizinger_silicate();
-    let material = preset.material;
-    let gen = |seed: u64| -> Result<Vec<Vector3<f64>>> {
-        Ok(aggregate::generate(&Spec {
-            kind: Kind::Lattice {
-                packing: Packing::Hcp,
-                filling: Some(0.55),
-            },
-            size: Size::Monomers(monomers_each),
-            seed,
-            geometry: Geometry::equilibrium(&material),
-        })?
-        .positions)
-    };
     let (dt, velocity) = (2e-10, 0.03);
-    let collision = AggregateCollision {
-        material,
-        model: preset.model(),
-        projectile: gen(1)?,
-        target: gen(2)?,
-        orientation_projectile: UnitQuaternion::identity(),
-        orientation_target: UnitQuaternion::identity(),
-        velocity,
-        impact_parameter: 0.0,
-        dt,
-        gap: 1e-10,
-        time_cap: 0.0,
-        hold_steps: 0,
-        settle_time: 0.0,
-        thresholds: Default::default(),
-        record_every: 0,
-        parallel: false,
-        dump: None,
+    let lattice = Kind::Lattice {
+        packing: Packing::Hcp,
+        filling: Some(0.55),
     };
+    let collision = head_on_pair(lattice, monomers_each, dt, velocity)?;
     let initial = aggregate_collision::build(&collision)?;
     let configs = [(1, true), (1, false), (2, true)];
     let pool = rayon::ThreadPoolBuilder::new()
