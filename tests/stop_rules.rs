@@ -87,3 +87,75 @@ fn no_run_classed_stuck_separates_with_twice_the_cap() {
     }
     assert!(sticks >= 2, "the ladder must hold sticking runs ({sticks})");
 }
+
+/// Monomers knocked off a joined pair are debris, not a rebound: the run goes on until the
+/// pair settles (or splits and bounces). Before this rule, a monomer chip flying away made the
+/// two largest fragments "separated" a few hundred ns after impact, mid-collision, and the run
+/// was logged "stick" (N = 300, 0.5 m/s: two of four orientations; at N = 2·10⁴, 0.1–0.3 m/s,
+/// three of seven sticks), though one of them bounces when followed on.
+#[test]
+fn debris_knocked_off_a_joined_pair_do_not_end_the_collision() {
+    let spec = r#"
+version = 1
+preset = "seizinger_silicate"
+[aggregate]
+generator = "lattice"
+monomers = 300
+filling = 0.55
+samples = 1
+seed = 1
+[collision]
+velocities = [0.5]
+orientations = 4
+orientation_seed = 7
+dt = 2e-10
+gap = 1e-8
+time_cap = "auto"
+settle_time = "auto"
+hold_steps = 1000
+record_every = 1000
+"#;
+    let spec =
+        dustmd::experiment::sweep::SweepSpec::from_str(spec, std::path::Path::new("chip.toml"))
+            .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let opts = dustmd::experiment::sweep::SweepOptions {
+        shard: None,
+        resume: false,
+        jobs: 2,
+        strict: false,
+    };
+    let rows = dustmd::experiment::sweep::run(&spec, out.path(), &opts, &|_| {}).unwrap();
+    let mut chipped = 0;
+    for r in &rows {
+        eprintln!(
+            "{}: {} ({}, {} steps), fragments {} (largest {}, second {})",
+            r.key,
+            r.outcome,
+            r.stopped_by,
+            r.steps,
+            r.fragments,
+            r.largest_fragment,
+            r.second_fragment
+        );
+        let joined = aggregate_collision::joined(r.largest_fragment, 600, &Default::default());
+        if r.outcome == "stick" {
+            assert!(joined);
+            assert!(
+                r.stopped_by == "settled" || r.stopped_by == "time_cap",
+                "{}: a joined pair stopped by {} after {} steps",
+                r.key,
+                r.stopped_by,
+                r.steps
+            );
+            if r.fragments >= 2 {
+                chipped += 1;
+            }
+        }
+    }
+    // the case must hold a stuck pair that lost debris, or the rule is not exercised
+    assert!(chipped >= 1, "no stuck pair with debris in {rows:#?}");
+    // the orientation that the old rule cut off as "stick" (after 6650 steps) bounces when followed
+    let o3 = rows.iter().find(|r| r.key == "s0-o3-v0").unwrap();
+    assert_eq!(o3.outcome, "bounce", "{o3:#?}");
+}

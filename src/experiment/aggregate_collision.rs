@@ -489,14 +489,24 @@ pub fn run(c: &AggregateCollision) -> Result<AggregateCollisionResult> {
     run_with_skin(c, None)
 }
 
+/// Whether the largest fragment, `largest` of `n` monomers, holds the pair together: more
+/// than the "stick" threshold of the outcome classification. A joined pair can end its run only
+/// by settling or at the time cap, never by "separated": a monomer or a small chip knocked off
+/// and flying away is debris, not a rebound, and the collision of the two bodies is still going
+/// on (they may yet split and bounce).
+pub fn joined(largest: usize, n: usize, thresholds: &OutcomeThresholds) -> bool {
+    largest as f64 > thresholds.stick_largest * n as f64
+}
+
 /// Steps between two checks of the stop rules of an aggregate collision.
 const CHECK_EVERY: u64 = 10;
 
 /// The observer of an aggregate collision: the energy drift, extremes, contact changes, the
 /// inter-body interface, progress, channel samples, trajectory frames, and the stop rules
 /// (checked every [`CHECK_EVERY`] steps): "miss" (receding bodies that never touched),
-/// "separated" (two fragments receding, nothing near, for `hold_steps`), "settled" (one
-/// fragment, no contact change for the settle time, non-rigid energy below
+/// "separated" (the two largest fragments receding, nothing near, for `hold_steps`, when the
+/// largest alone does not hold the pair: see [`joined`]), "settled" (the pair joined, no
+/// contact change for the settle time, non-rigid energy of the joined body below
 /// [`SETTLE_ENERGY_FRACTION`] K0).
 struct CollisionObserver<'a> {
     c: &'a AggregateCollision,
@@ -505,7 +515,6 @@ struct CollisionObserver<'a> {
     k0: f64,
     cap_steps: u64,
     settle_steps: u64,
-    everyone: Vec<usize>,
     drift: DriftTracker,
     extremes: Extremes,
     last_change: u64,
@@ -540,9 +549,8 @@ impl CollisionObserver<'_> {
             };
         }
         let lab = labels(sim);
-        let n_frag = lab.iter().cloned().max().unwrap_or(0) + 1;
-        if n_frag >= 2 {
-            let f0: Vec<usize> = (0..n).filter(|&k| lab[k] == 0).collect();
+        let f0: Vec<usize> = (0..n).filter(|&k| lab[k] == 0).collect();
+        if !joined(f0.len(), n, &c.thresholds) {
             let f1: Vec<usize> = (0..n).filter(|&k| lab[k] == 1).collect();
             let a = fragments::fragment(&sim.system.particles, &f0);
             let b = fragments::fragment(&sim.system.particles, &f1);
@@ -574,7 +582,9 @@ impl CollisionObserver<'_> {
         } else {
             self.apart_for = 0;
             if sim.step - self.last_change >= self.settle_steps {
-                let whole = fragments::fragment(&sim.system.particles, &self.everyone);
+                // the joined body alone: debris flying off carry kinetic energy that never
+                // settles and is not motion of the pair
+                let whole = fragments::fragment(&sim.system.particles, &f0);
                 let non_rigid = whole.internal_kinetic_energy - whole.rotational_energy;
                 if non_rigid <= SETTLE_ENERGY_FRACTION * self.k0 {
                     return Control::Stop("settled");
@@ -718,7 +728,6 @@ pub fn run_observed(
         k0,
         cap_steps,
         settle_steps: (c.settle_time / c.dt).ceil() as u64,
-        everyone: (0..n).collect(),
         drift: DriftTracker::new(sim.time, total0),
         extremes: Extremes {
             max_tension: sim.last.max_tension,
