@@ -88,6 +88,14 @@ fn shard_and_merge_equal_the_single_run() {
         assert_eq!(read(&full.join(f)), read(&merged.join(f)), "{f} differs");
     }
     assert_eq!(read(&full.join("runs.csv")).lines().count(), 13);
+    // the merged sweep keeps every shard's timing line (header once), and `sweep status` reads
+    // a merged sweep (no log) from its runs.csv
+    let timing = read(&merged.join("timing.csv"));
+    assert_eq!(timing.lines().count(), 13, "{timing}");
+    assert_eq!(timing.matches("key,wall_s").count(), 1);
+    let o = dustmd(&["sweep", "status", merged.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("runs 12 of 12 finished"));
     // e_v is the primary observable: first restitution column, fitted, plotted first
     let runs = read(&full.join("runs.csv"));
     let head: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
@@ -614,4 +622,47 @@ fn every_shipped_sweep_spec_parses() {
         }
     }
     assert!(n >= 15, "{n} specs");
+}
+
+#[test]
+fn status_reads_a_sweep_so_far_and_a_resume_completes_it() {
+    let d = tempfile::tempdir().unwrap();
+    let (spec, full) = tiny_full(d.path());
+    // every finished run has a timing line: key, wall time, steps, monomers
+    let timing = read(&full.join("timing.csv"));
+    let lines: Vec<&str> = timing.lines().collect();
+    assert_eq!(lines[0], "key,wall_s,steps,monomers");
+    assert_eq!(lines.len(), 4, "{timing}");
+    // an interrupted copy: the header and the first finished run only
+    let part = d.path().join("part");
+    std::fs::create_dir(&part).unwrap();
+    std::fs::copy(full.join("spec.toml"), part.join("spec.toml")).unwrap();
+    let log = read(&full.join("runs.log.csv"));
+    let first: Vec<&str> = log.lines().take(2).collect();
+    std::fs::write(part.join("runs.log.csv"), first.join("\n") + "\n").unwrap();
+    std::fs::write(part.join("timing.csv"), lines[..2].join("\n") + "\n").unwrap();
+    let p = part.to_str().unwrap();
+    let o = dustmd(&["sweep", "status", p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("runs 1 of 3 finished"), "{text}");
+    assert!(text.contains("throughput: "), "{text}");
+    assert!(text.contains("1 timed runs"), "{text}");
+    assert_eq!(read(&part.join("runs.csv")).lines().count(), 2);
+    assert!(part.join("e_v.svg").exists() && part.join("fits.json").exists());
+    // the status files do not disturb a resume, which completes the same sweep
+    let o = dustmd(&["sweep", &spec, "--out", p, "--jobs", "1", "--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read(&part.join("runs.csv")), read(&full.join("runs.csv")));
+    let o = dustmd(&["sweep", "status", p, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["done"].as_u64(), v["total"].as_u64()),
+        (Some(3), Some(3))
+    );
+    assert_eq!(v["throughput"]["runs"].as_u64(), Some(3));
+    // a directory without a sweep is refused with its name
+    let o = dustmd(&["sweep", "status", d.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("spec.toml"), "{}", stderr(&o));
 }

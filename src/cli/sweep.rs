@@ -113,6 +113,20 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
             );
             return Ok(ExitCode::SUCCESS);
         }
+        Some(SweepCommand::Status { dir, json }) => {
+            use dustmd::experiment::sweep_status;
+            let s = sweep_status::status(&dir)?;
+            if json {
+                print!("{}", output::json_text(&s)?);
+            } else {
+                print!("{}", sweep_status::status_text(&s));
+                println!(
+                    "wrote {}/runs.csv, summary.csv, fits.json, e_v.svg, outcomes.svg, channels.svg (over the finished runs)",
+                    dir.display()
+                );
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
         Some(SweepCommand::Merge { dirs, out }) => {
             let rows = sweep::merge(&dirs, &out)?;
             let spec = sweep::SweepSpec::from_file(&out.join("spec.toml"))?;
@@ -180,12 +194,23 @@ pub enum SweepCommand {
         #[arg(long, default_value = "sweep-merged")]
         out: PathBuf,
     },
+    /// Where a sweep stands (running, interrupted or done): runs finished of the spec's total,
+    /// the per-speed table and fits over the finished runs, the highest speed with a bounce,
+    /// the channel shares per speed and the measured throughput (timing.csv); writes the
+    /// summary files of a finished sweep into DIR over the runs so far.
+    Status {
+        /// The sweep's --out directory.
+        dir: PathBuf,
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Compare finished sweeps that differ in one thing (body size, a model or preparation
     /// choice): per speed e_v ± 2σ, outcomes, inter-body contacts, channel shares and Δe_v
     /// against the first; writes OUT/compare.txt, compare.csv and e_v_vs_size.svg.
     Compare {
-        /// Finished sweep directories (each with spec.toml and runs.csv); the first is the
-        /// reference of Δe_v.
+        /// Sweep directories (each with spec.toml and runs.log.csv or runs.csv: a sweep still
+        /// running counts with its finished runs); the first is the reference of Δe_v.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         /// Output directory.

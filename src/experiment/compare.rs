@@ -44,9 +44,27 @@ pub struct CompareRow {
     pub share_twisting: f64,
 }
 
-/// Read a finished sweep directory: its spec copy and runs.csv.
+/// Read a sweep directory: its spec copy and its finished runs, from runs.log.csv while it has
+/// one (a sweep still running or interrupted: the runs finished so far), else from runs.csv
+/// (a merged or copied sweep).
 pub fn read_sweep(dir: &Path) -> Result<(SweepSpec, Vec<RunRow>)> {
     let spec = SweepSpec::from_file(&dir.join("spec.toml"))?;
+    let log = dir.join(crate::experiment::sweep::LOG);
+    if log.exists() {
+        let rows = crate::experiment::sweep::check_log(
+            &spec,
+            &log,
+            crate::experiment::sweep::read_log(&log)?,
+            None,
+        )?;
+        if rows.is_empty() {
+            return Err(Error::Output {
+                path: log,
+                message: "no finished run".into(),
+            });
+        }
+        return Ok((spec, rows));
+    }
     let path = dir.join("runs.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     let mut rd = csv::Reader::from_reader(text.as_bytes());

@@ -12,3 +12,4 @@ pub mod generate;
 pub mod regression;
 pub mod run;
 pub mod sweep;
+pub mod sweep_status;

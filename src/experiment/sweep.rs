@@ -803,7 +803,21 @@ pub struct SweepOptions {
     pub strict: bool,
 }
 
-const LOG: &str = "runs.log.csv";
+pub(crate) const LOG: &str = "runs.log.csv";
+/// Wall time of each finished run, beside the log (not in runs.csv: it depends on the machine
+/// and its load, the log's columns do not).
+pub(crate) const TIMING: &str = "timing.csv";
+
+/// One line of timing.csv: the wall time a finished run took on the machine that ran it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunTiming {
+    pub key: String,
+    /// Wall time of the run, aggregate generation included (s).
+    pub wall_s: f64,
+    pub steps: u64,
+    /// Monomers of the run (both bodies).
+    pub monomers: usize,
+}
 
 /// The header line of runs.log.csv, newline included, exactly as the CSV writer emits it.
 fn log_header() -> Vec<u8> {
@@ -823,7 +837,7 @@ fn log_header() -> Vec<u8> {
 /// the first row, or alone by the atomic rewrite of [`run`]. Rows without a header line above
 /// them (as earlier builds appended to such a log) are read as rows. A line that is not
 /// a row is an error naming the line.
-fn read_log(path: &Path) -> Result<Vec<(u64, RunRow)>> {
+pub(crate) fn read_log(path: &Path) -> Result<Vec<(u64, RunRow)>> {
     if !path.exists() {
         return Ok(vec![]);
     }
@@ -875,7 +889,7 @@ fn read_log(path: &Path) -> Result<Vec<(u64, RunRow)>> {
 /// The runs of a log checked against the spec (and the shard being resumed): every row names a
 /// run of the spec (key consistent with its columns, velocity as in the spec), of this shard, and
 /// no run is logged twice. Errors name the log, the line and the key.
-fn check_log(
+pub(crate) fn check_log(
     spec: &SweepSpec,
     path: &Path,
     logged: Vec<(u64, RunRow)>,
@@ -930,7 +944,7 @@ fn log_bytes(path: &Path, rows: &[RunRow]) -> Result<Vec<u8>> {
     })
 }
 
-fn append_row(path: &Path, row: &RunRow, header: bool) -> Result<()> {
+fn append_row<T: Serialize>(path: &Path, row: &T, header: bool) -> Result<()> {
     let mut w = csv::WriterBuilder::new()
         .has_headers(header)
         .from_writer(vec![]);
@@ -1142,8 +1156,11 @@ pub fn run(
     let start = Instant::now();
     let channels_dir = out.join("channels");
     std::fs::create_dir_all(&channels_dir).map_err(|e| Error::io(&channels_dir, e))?;
+    let timing = out.join(TIMING);
     let run_one = |key: &RunKey| -> Result<()> {
+        let began = Instant::now();
         let c = spec.collision(key, false)?;
+        let monomers = c.projectile.len() + c.target.len();
         let r = aggregate_collision::run_checked(&c, None, opts.strict).map_err(|e| match e {
             Error::EnergyDrift {
                 max_abs,
@@ -1169,6 +1186,13 @@ pub fn run(
         let mut g = counter.lock().expect("progress lock");
         append_row(&log, &row, g.2)?;
         g.2 = false;
+        let t = RunTiming {
+            key: row.key.clone(),
+            wall_s: began.elapsed().as_secs_f64(),
+            steps: row.steps,
+            monomers,
+        };
+        append_row(&timing, &t, !timing.exists())?;
         g.0 += 1;
         g.1 += 1;
         report(&SweepReport::Progress {
@@ -1541,7 +1565,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRow>> {
             ));
         }
     }
+    // the shards' timing lines, header once (a torn last line of a shard is left out)
+    let mut timing = String::new();
+    for d in dirs {
+        let t = d.join(TIMING);
+        if let Ok(text) = std::fs::read_to_string(&t) {
+            let complete = text.rfind('\n').map_or("", |k| &text[..=k]);
+            for (k, line) in complete.lines().enumerate() {
+                if k > 0 || timing.is_empty() {
+                    timing.push_str(line);
+                    timing.push('\n');
+                }
+            }
+        }
+    }
     // every check passed: write
+    if !timing.is_empty() {
+        write_atomic(&out.join(TIMING), timing.as_bytes())?;
+    }
     let dst = out.join("channels");
     std::fs::create_dir_all(&dst).map_err(|e| Error::io(&dst, e))?;
     for ch in &channels {
