@@ -124,6 +124,7 @@ record_every = 1000
         resume: false,
         jobs: 2,
         strict: false,
+        only: None,
     };
     let rows = dustmd::experiment::sweep::run(&spec, out.path(), &opts, &|_| {}).unwrap();
     let mut chipped = 0;

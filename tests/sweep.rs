@@ -666,3 +666,53 @@ fn status_reads_a_sweep_so_far_and_a_resume_completes_it() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("spec.toml"), "{}", stderr(&o));
 }
+
+#[test]
+fn only_runs_a_subset_first_and_a_resume_completes_the_same_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let (spec, full) = tiny_full(d.path());
+    let sub = d.path().join("sub");
+    let s = sub.to_str().unwrap();
+    let o = dustmd(&[
+        "sweep",
+        &spec,
+        "--out",
+        s,
+        "--jobs",
+        "1",
+        "--only",
+        "s0-o0-v2,s0-o0-v0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("2 of 3 runs logged"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let log = read(&sub.join("runs.log.csv"));
+    let keys: Vec<&str> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(keys.len(), 2);
+    assert!(
+        keys.contains(&"s0-o0-v0") && keys.contains(&"s0-o0-v2"),
+        "{keys:?}"
+    );
+    // a key outside the spec is refused with the valid form, before anything runs
+    let o = dustmd(&["sweep", &spec, "--out", s, "--resume", "--only", "s0-o1-v0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--only") && e.contains("s0-o1-v0") && e.contains("orientation < 1"),
+        "{e}"
+    );
+    assert_eq!(read(&sub.join("runs.log.csv")), log);
+    // the rest, by resuming without --only: the same outputs as the sweep made in one go
+    let o = dustmd(&["sweep", &spec, "--out", s, "--jobs", "1", "--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["runs.csv", "summary.csv", "fits.json"] {
+        assert_eq!(read(&sub.join(f)), read(&full.join(f)), "{f}");
+    }
+}

@@ -52,6 +52,11 @@ pub struct SweepArgs {
     /// energy_drift_exceeded is true.
     #[arg(long)]
     strict: bool,
+    /// Run only these runs first, into the same --out (comma-separated run keys
+    /// s<sample>-o<orientation>-v<velocity index>, e.g. s0-o0-v0,s0-o1-v3); a later
+    /// `--resume` without it does the rest. E.g. a subset that answers a question early.
+    #[arg(long, value_delimiter = ',')]
+    only: Option<Vec<String>>,
 }
 
 pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
@@ -66,6 +71,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
         probe_steps,
         json,
         strict,
+        only,
     } = args;
     use dustmd::experiment::sweep;
     if estimate {
@@ -153,6 +159,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
                 resume,
                 jobs,
                 strict,
+                only,
             };
             let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
             let print = |r: &sweep::SweepReport<'_>| {
@@ -160,7 +167,8 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
                 let _ = std::io::stderr().write_all(r.text(terminal).as_bytes());
             };
             let rows = sweep::run(&spec, &out, &opts, &print)?;
-            (rows, spec, out, shard.is_none())
+            let complete = shard.is_none() && rows.len() == spec.runs().len();
+            (rows, spec, out, complete)
         }
     };
     let (rows, spec, out, complete) = rows;
@@ -172,10 +180,18 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
             "wrote {}/runs.csv, summary.csv, fits.json, e_v.svg, outcomes.svg, channels.svg",
             out.display()
         );
-    } else {
+    } else if shard.is_some() {
         println!(
             "shard done: {} runs in {}/runs.csv; join the shards with `dustmd sweep merge`",
             rows.len(),
+            out.display()
+        );
+    } else {
+        println!(
+            "{} of {} runs logged in {}/runs.log.csv; `dustmd sweep status {}` summarises them, `--resume` without --only runs the rest",
+            rows.len(),
+            spec.runs().len(),
+            out.display(),
             out.display()
         );
     }

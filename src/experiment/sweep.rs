@@ -790,7 +790,7 @@ pub fn estimate_text(e: &Estimate) -> String {
 }
 
 /// Options of a sweep run.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct SweepOptions {
     /// (I, N): run only canonical indices ≡ I mod N.
     pub shard: Option<(usize, usize)>,
@@ -801,6 +801,9 @@ pub struct SweepOptions {
     /// Refuse a run whose energy drift exceeds the threshold: the sweep stops with an error
     /// and that run is not logged (the log keeps the complete rows before it).
     pub strict: bool,
+    /// Run only these run keys (e.g. `s0-o1-v3`) first, into the same log: a later run
+    /// without it (`--resume`) does the rest. Each must be a run of the spec (and of the shard).
+    pub only: Option<Vec<String>>,
 }
 
 pub(crate) const LOG: &str = "runs.log.csv";
@@ -1138,13 +1141,33 @@ pub fn run(
         write_atomic(&log, &log_bytes(&log, &done)?)?;
     }
     let done_keys: std::collections::HashSet<String> = done.iter().map(|r| r.key.clone()).collect();
-    let mine: Vec<RunKey> = spec
+    let mut mine: Vec<RunKey> = spec
         .runs()
         .into_iter()
         .enumerate()
         .filter(|(k, _)| opts.shard.is_none_or(|(i, n)| k % n == i))
         .map(|(_, r)| r)
         .collect();
+    if let Some(only) = &opts.only {
+        for key in only {
+            if !mine.iter().any(|k| k.name() == *key) {
+                return Err(Error::param(
+                    "--only",
+                    format!("`{key}` is not a run of this spec{}", match opts.shard {
+                        Some((i, n)) => format!(" in shard {i}/{n}"),
+                        None => String::new(),
+                    }),
+                    format!(
+                        "run keys s<sample>-o<orientation>-v<velocity index>, e.g. s0-o0-v0, with sample < {}, orientation < {}, velocity index < {}",
+                        spec.aggregates.samples,
+                        spec.orientations,
+                        spec.velocities.len()
+                    ),
+                ));
+            }
+        }
+        mine.retain(|k| only.contains(&k.name()));
+    }
     let todo: Vec<RunKey> = mine
         .iter()
         .filter(|k| !done_keys.contains(&k.name()))
@@ -1220,7 +1243,8 @@ pub fn run(
         }
     }
     let all = check_log(spec, &log, read_log(&log)?, opts.shard)?;
-    finish(spec, out, all, opts.shard.is_none())
+    let complete = opts.shard.is_none() && all.len() == spec.runs().len();
+    finish(spec, out, all, complete)
 }
 
 /// Sort rows canonically, write runs.csv and (for a complete sweep) summary, fits and plots.
