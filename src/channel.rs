@@ -77,6 +77,18 @@ impl Channel {
         }
     }
 
+    /// Column of the channel's share of the impact energy in comparisons ("share_hysteresis", ...).
+    pub const fn share_column(self) -> &'static str {
+        match self {
+            Channel::Hysteresis => "share_hysteresis",
+            Channel::Damping => "share_damping",
+            Channel::Sliding => "share_sliding",
+            Channel::Rolling => "share_rolling",
+            Channel::Twisting => "share_twisting",
+            Channel::StiffnessChange => "share_stiffness_change",
+        }
+    }
+
     /// Human-readable name (plot legends).
     pub const fn label(self) -> &'static str {
         match self {

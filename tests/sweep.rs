@@ -593,6 +593,18 @@ fn compare_reads_finished_sweeps_and_reports_e_v_per_speed() {
         assert_eq!(rows[k][at("monomers")].parse::<f64>().unwrap(), 12.0);
         let d2: f64 = rows[k + 3][at("delta_e_v")].parse().unwrap();
         assert!(d2 == 0.0 || d2.is_nan(), "{d2}");
+        // paired with itself: every bounce is its own twin, no outcome changes, Δ exactly 0
+        let bounces = &rows[k + 3][at("bounces")];
+        assert_eq!(&rows[k + 3][at("paired_runs")], bounces, "speed {k}");
+        assert_eq!(&rows[k + 3][at("outcome_changed")], "0");
+        if bounces != "0" {
+            assert_eq!(
+                rows[k + 3][at("paired_delta_e_v")].parse::<f64>().unwrap(),
+                0.0
+            );
+        }
+        // one share column per channel
+        assert!(at("share_stiffness_change") > at("share_twisting"));
     }
     assert!(read(&out.join("e_v_vs_size.svg")).contains("monomers per body"));
     let o = dustmd(&[
