@@ -30,6 +30,7 @@ pub struct JkrNormal {
 impl NormalModel for JkrNormal {
     type Pair = Jkr;
     const KIND: &'static str = "jkr";
+    const POTENTIAL_OF_STATE: bool = true;
 
     fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
         r.known(&["kind", "detach"])?;
@@ -84,6 +85,12 @@ impl NormalModel for JkrNormal {
             potential: pair.potential_from_u(u),
             dissipated: 0.0,
         }
+    }
+
+    /// U(u) of the root the last evaluation stored.
+    #[inline(always)]
+    fn stored_potential(&self, pair: &Jkr, _overlap: f64, solver_u: f64) -> Option<f64> {
+        Some(pair.potential_from_u(solver_u))
     }
 
     #[inline(always)]

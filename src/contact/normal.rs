@@ -70,6 +70,11 @@ pub trait NormalModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     const STATE: bool = false;
     /// The law dissipates energy while a contact lives ([`NormalResult::dissipated`] is read).
     const DISSIPATES: bool = false;
+    /// The stored potential of a live contact is a function of its overlap and of the solver
+    /// value the last [`NormalModel::evaluate`] left (no path-dependent state):
+    /// [`NormalModel::stored_potential`] returns it, and the force pass may leave it out on
+    /// steps whose energy budget is not read.
+    const POTENTIAL_OF_STATE: bool = false;
 
     /// Read the spec from its `[model.normal]` table (`kind` already matched). `material` is the
     /// scene's, for checks that need it.
@@ -123,6 +128,13 @@ pub trait NormalModel: Copy + Debug + PartialEq + Send + Sync + 'static {
         _state: Option<&NormalState>,
     ) -> f64 {
         0.0
+    }
+    /// When [`NormalModel::POTENTIAL_OF_STATE`]: the potential (J) that [`NormalModel::evaluate`]
+    /// returned for a live contact at overlap δ (m) that left the solver value `solver_u`, to the
+    /// bit (the same operations on the same values); `None` otherwise.
+    #[inline(always)]
+    fn stored_potential(&self, _pair: &Self::Pair, _overlap: f64, _solver_u: f64) -> Option<f64> {
+        None
     }
     /// Pull-off force entering the LAMMPS critical friction force |F_ne + 2F_c| (N).
     #[inline(always)]

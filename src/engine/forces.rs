@@ -491,9 +491,23 @@ fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
     sink.flush();
 }
 
-/// The compiled pass `$f` for damping `$damp` (bool), tangential kernel `$tang` and energy
-/// booking `$book` (bool; `false` only changes the full slot sets and the normal-only kernels).
+/// The compiled pass `$f` for damping `$damp` (bool), tangential kernel `$tang`, energy
+/// booking `$book` (bool; `false` only changes the full slot sets and the normal-only kernels)
+/// and stored-energy sums `$store` (bool; `false` only changes the booked full slot sets and
+/// normal-only kernels: the others sum them anyway, which gives the same bits).
 macro_rules! select {
+    ($f:ident, $damp:expr, $tang:expr, $book:expr, $store:expr) => {{
+        use TangentialKind as K;
+        match ($damp, $tang, $book, $store) {
+            (false, K::None, true, false) => $f::<N, false, Lazy<NoTangential>>,
+            (true, K::None, true, false) => $f::<N, true, Lazy<NoTangential>>,
+            (false, K::Wada(3), true, false) => $f::<N, false, Lazy<Wada<true, true, true>>>,
+            (true, K::Wada(3), true, false) => $f::<N, true, Lazy<Wada<true, true, true>>>,
+            (false, K::Lammps(3), true, false) => $f::<N, false, Lazy<Lammps<true, true, true>>>,
+            (true, K::Lammps(3), true, false) => $f::<N, true, Lazy<Lammps<true, true, true>>>,
+            (damp, tang, book, _) => select!($f, damp, tang, book),
+        }
+    }};
     ($f:ident, $damp:expr, $tang:expr, $book:expr) => {{
         use TangentialKind as K;
         match ($damp, $tang, $book) {
@@ -686,17 +700,20 @@ impl ForceBuffers {
 /// update contact states and histories, and write total force and torque onto each particle.
 /// When `book_events` is false (the set-up evaluation at t = 0) contacts that form are not
 /// booked as hysteresis, so the budget starts from the initial K + U. `backend` says how the
-/// pairs are run (the same bits on each).
+/// pairs are run (the same bits on each). With `store_energies` false the totals' stored normal
+/// and spring energies may be left zero (when the normal law allows it,
+/// [`NormalModel::POTENTIAL_OF_STATE`]); [`stored_energies`] then gives them, to the bit.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     sys: &mut System,
     contacts: &mut ContactList,
     dt: f64,
     book_events: bool,
+    store_energies: bool,
     backend: Backend,
     kernel: KernelChoice,
     buffers: &mut ForceBuffers,
-) -> StepTotals {
+) -> (StepTotals, bool) {
     let n_pairs = contacts.len();
     let n_chunks = n_pairs.div_ceil(CHUNK);
     // the pair loop indexes the particle arrays without bounds checks: every index was checked
@@ -818,6 +835,7 @@ pub fn evaluate(
         hl,
         dt,
         book_events,
+        store_energies,
         kernel,
         parallel,
         threads,
@@ -844,6 +862,7 @@ struct Pass<'a> {
     hl: [usize; 6],
     dt: f64,
     book_events: bool,
+    store_energies: bool,
     kernel: KernelChoice,
     parallel: bool,
     threads: usize,
@@ -851,9 +870,10 @@ struct Pass<'a> {
 }
 
 impl NormalVisitor for Pass<'_> {
-    type Output = StepTotals;
+    /// The totals, and whether their stored energies were summed.
+    type Output = (StepTotals, bool);
 
-    fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> StepTotals {
+    fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> (StepTotals, bool) {
         let Pass {
             model,
             params,
@@ -871,6 +891,7 @@ impl NormalVisitor for Pass<'_> {
             hl,
             dt,
             book_events,
+            store_energies,
             kernel,
             parallel,
             threads,
@@ -911,6 +932,8 @@ impl NormalVisitor for Pass<'_> {
         let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
         let book = kernel != KernelChoice::Unbooked;
+        // the stored energies may be left out only where `stored_energies` can sum them later
+        let store = store_energies || !N::POTENTIAL_OF_STATE;
         // the compiled kernels index their history arrays unchecked
         let hist_ok = match tang {
             TangentialKind::Wada(n) => full(hl[0]) && full(hl[1]) && (n < 3 || full(hl[2])),
@@ -943,7 +966,7 @@ impl NormalVisitor for Pass<'_> {
                 ranges: &owners.ranges,
             };
             let run: unsafe fn(&Views<'_, N>, OwnerViews<'_>, usize) =
-                select!(run_owned, damp, tang, book);
+                select!(run_owned, damp, tang, book, store);
             // SAFETY: each range runs once, on one thread
             let job = |r: usize| unsafe { run(&views, o, r) };
             let team = if backend.uses_team() {
@@ -956,7 +979,7 @@ impl NormalVisitor for Pass<'_> {
                 None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
             }
         } else {
-            let run: SerialFn<N> = select!(run_serial, damp, tang, book);
+            let run: SerialFn<N> = select!(run_serial, damp, tang, book, store);
             run(&views, &mut buffers.chunk_totals, force, torque);
         }
         let mut totals = StepTotals::empty();
@@ -998,8 +1021,54 @@ impl NormalVisitor for Pass<'_> {
         if totals.max_tension == f64::NEG_INFINITY {
             totals.max_tension = 0.0;
         }
-        totals
+        (totals, store || !book)
     }
+}
+
+/// The stored normal and spring energies (J) of the live contacts, summed in the order of the
+/// force pass (per chunk in pair order, then the chunks in order): the bits of the sums of the
+/// last [`evaluate`] that booked them, when the state (positions, contacts, solver values,
+/// per-contact spring energies) is the one it left. `None` when the normal law's potential is
+/// not a function of that state ([`NormalModel::POTENTIAL_OF_STATE`]).
+pub fn stored_energies(sys: &System, contacts: &ContactList) -> Option<(f64, f64)> {
+    struct Stored<'a> {
+        sys: &'a System,
+        contacts: &'a ContactList,
+    }
+    impl NormalVisitor for Stored<'_> {
+        type Output = Option<(f64, f64)>;
+        fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> Self::Output {
+            if !N::POTENTIAL_OF_STATE {
+                return None;
+            }
+            let (p, c) = (&self.sys.particles, self.contacts);
+            let n_types = self.sys.model.types.len();
+            let (mut normal, mut springs) = (0.0, 0.0);
+            for start in (0..c.len()).step_by(CHUNK) {
+                let (mut sn, mut ss) = (0.0, 0.0);
+                for k in start..(start + CHUNK).min(c.len()) {
+                    if !c.active[k] {
+                        continue;
+                    }
+                    let (i, j) = (c.i[k] as usize, c.j[k] as usize);
+                    // the operations of `pair`
+                    let d = (p.position[i] - p.position[j]).norm_squared().sqrt();
+                    let overlap = (p.radius[i] + p.radius[j]) - d;
+                    let pt = if n_types == 1 {
+                        0
+                    } else {
+                        p.kind[i] as usize * n_types + p.kind[j] as usize
+                    };
+                    sn += law.stored_potential(&normal_pairs[pt], overlap, c.solver_u[k][0])?;
+                    ss += c.spring_energy[k];
+                }
+                normal += sn;
+                springs += ss;
+            }
+            Some((normal, springs))
+        }
+    }
+    sys.model.normal.visit(Stored { sys, contacts })
 }
 
 /// `s[k]` without the bounds check.
@@ -1083,7 +1152,7 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
         (0.0, 0.0)
     };
     let normal_total = nr.elastic_force + damping_force;
-    if T::BOOK {
+    if T::BOOK && T::STORE {
         tot.stored_normal += nr.potential;
     }
     // (plain comparisons: one instruction each; NaN never replaces the running maximum, as
@@ -1134,7 +1203,9 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
         T::evaluate(v, k, p, pull_off, &kin, &mut forces, &mut energy);
         if T::BOOK {
             *v.spring.at(k) = energy.stored;
-            tot.stored_springs += energy.stored;
+            if T::STORE {
+                tot.stored_springs += energy.stored;
+            }
             let d = &mut tot.dissipated;
             d[Channel::Sliding] += energy.sliding;
             d[Channel::Rolling] += energy.rolling;
@@ -1167,6 +1238,10 @@ trait Tangential {
     const POINTERS: bool;
     /// The energy channels are booked (false: [`KernelChoice::Unbooked`]).
     const BOOK: bool = true;
+    /// The stored normal and spring energies are summed into the step totals (false: [`Lazy`],
+    /// for steps whose budget is not read; [`stored_energies`] sums them when it is). The
+    /// per-contact spring energy is kept either way (a break books it).
+    const STORE: bool = true;
     /// Some slot is enabled in this run.
     fn enabled(plan: &TangentialPlan) -> bool;
     /// The tangential slots of live pair k: adds forces/torques, fills `energy`.
@@ -1214,6 +1289,33 @@ impl<T: Tangential> Tangential for Unbooked<T> {
     const PLANNED: bool = T::PLANNED;
     const POINTERS: bool = T::POINTERS;
     const BOOK: bool = false;
+    #[inline(always)]
+    fn enabled(plan: &TangentialPlan) -> bool {
+        T::enabled(plan)
+    }
+    #[inline(always)]
+    unsafe fn evaluate<N: NormalModel>(
+        v: &Views<'_, N>,
+        k: usize,
+        p: &PairParams,
+        pull_off: f64,
+        kin: &ContactKinematics,
+        forces: &mut ContactForces,
+        energy: &mut ContactEnergy,
+    ) {
+        T::evaluate(v, k, p, pull_off, kin, forces, energy)
+    }
+}
+
+/// Kernel `T` without the stored-energy sums (the dissipation channels are booked as by `T`).
+struct Lazy<T>(std::marker::PhantomData<T>);
+
+impl<T: Tangential> Tangential for Lazy<T> {
+    const ANY: bool = T::ANY;
+    const PLANNED: bool = T::PLANNED;
+    const POINTERS: bool = T::POINTERS;
+    const BOOK: bool = T::BOOK;
+    const STORE: bool = false;
     #[inline(always)]
     fn enabled(plan: &TangentialPlan) -> bool {
         T::enabled(plan)

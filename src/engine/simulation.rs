@@ -50,8 +50,16 @@ pub struct Simulation {
     pub time: f64,
     /// Dissipated so far, per channel (J).
     pub dissipated: Dissipation,
-    /// Totals of the last force evaluation.
+    /// Totals of the last force evaluation. Its stored normal and spring energies are summed
+    /// only on steps that follow a read of the budget (and at t = 0); read them through
+    /// [`Simulation::energy`], which sums them from the state otherwise (the same bits).
     pub last: StepTotals,
+    /// Step at which `last` got its stored energies (None: not since the state was set).
+    stored_at: Option<u64>,
+    /// The budget was read since the last step ([`Simulation::energy`]): the next step sums
+    /// the stored energies in its force pass (cheaper than a second pass when a caller reads
+    /// every step; either way the same bits).
+    budget_read: ReadFlag,
     /// How the steps execute (chosen at construction).
     backend: Backend,
     /// Which compiled contact kernel runs the steps (chosen at construction).
@@ -60,6 +68,25 @@ pub struct Simulation {
     pub contacts_made: u64,
     pub contacts_broken: u64,
     buffers: ForceBuffers,
+}
+
+/// A flag set through `&self` (thread-safe, cloned by value).
+#[derive(Debug, Default)]
+struct ReadFlag(std::sync::atomic::AtomicBool);
+
+impl Clone for ReadFlag {
+    fn clone(&self) -> Self {
+        ReadFlag(std::sync::atomic::AtomicBool::new(self.get()))
+    }
+}
+
+impl ReadFlag {
+    fn get(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+    fn set(&self, v: bool) {
+        self.0.store(v, std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// Worker threads accepted per available core ([`check_threads`]).
@@ -139,6 +166,8 @@ impl Simulation {
             time: 0.0,
             dissipated: Dissipation::default(),
             last: StepTotals::default(),
+            stored_at: None,
+            budget_read: ReadFlag::default(),
             backend: opts.backend,
             kernel: opts.kernel,
             contacts_made: 0,
@@ -148,15 +177,18 @@ impl Simulation {
         sim.rebuild();
         sim.check_initial_overlaps()?;
         // the set-up evaluation books whatever kernel runs the steps (the same forces): E(0)
-        sim.last = forces::evaluate(
+        let (last, stored) = forces::evaluate(
             &mut sim.system,
             &mut sim.contacts,
             sim.dt,
             false,
+            true,
             sim.backend,
             KernelChoice::Specialized,
             &mut sim.buffers,
         );
+        sim.last = last;
+        sim.stored_at = stored.then_some(0);
         sim.check_finite()?;
         Ok(sim)
     }
@@ -244,15 +276,20 @@ impl Simulation {
         if !built || drift.max_displacement2 > self.neighbors.rebuild_limit2() {
             self.rebuild();
         }
-        let t = forces::evaluate(
+        // a caller that read the budget after the last step will likely read it after this one
+        let store = self.budget_read.get();
+        self.budget_read.set(false);
+        let (t, stored) = forces::evaluate(
             &mut self.system,
             &mut self.contacts,
             dt,
             true,
+            store,
             self.backend,
             self.kernel,
             &mut self.buffers,
         );
+        self.stored_at = stored.then_some(self.step);
         let team = self.buffers.team(self.backend);
         let kick_finite = match team {
             Some(team) => integrate::second_half_team(&mut self.system.particles, dt, team),
@@ -273,16 +310,31 @@ impl Simulation {
         }
     }
 
-    /// The energy budget now (J).
+    /// The energy budget now (J). The stored energies come from the last force pass when it
+    /// summed them, else from [`forces::stored_energies`] over the current state (the same
+    /// bits: the positions and contact states are those the pass left).
     pub fn energy(&self) -> EnergyBudget {
+        self.budget_read.set(true);
         let (kt, kr) = kinetic_energy(&self.system.particles);
+        let (stored_normal, stored_springs) = match self.stored_at {
+            Some(s) if s == self.step => (self.last.stored_normal, self.last.stored_springs),
+            // (a law without a state-function potential always sums them in the pass)
+            _ => forces::stored_energies(&self.system, &self.contacts)
+                .unwrap_or((self.last.stored_normal, self.last.stored_springs)),
+        };
         EnergyBudget {
             kinetic_translation: kt,
             kinetic_rotation: kr,
-            stored_normal: self.last.stored_normal,
-            stored_springs: self.last.stored_springs,
+            stored_normal,
+            stored_springs,
             dissipated: self.dissipated,
         }
+    }
+
+    /// The state was replaced (a restart): [`Simulation::energy`] sums the stored energies from
+    /// it rather than taking those of the last force pass.
+    pub(crate) fn forget_stored_energies(&mut self) {
+        self.stored_at = None;
     }
 
     /// Heap bytes of the force pass buffers (per-chunk totals, the parallel path's per-pair

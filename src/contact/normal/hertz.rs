@@ -13,6 +13,7 @@ pub struct HertzNormal;
 impl NormalModel for HertzNormal {
     type Pair = Hertz;
     const KIND: &'static str = "hertz";
+    const POTENTIAL_OF_STATE: bool = true;
 
     fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
         r.known(&["kind"])?;
@@ -42,6 +43,12 @@ impl NormalModel for HertzNormal {
             potential: pair.potential(overlap, a),
             dissipated: 0.0,
         }
+    }
+
+    /// U(δ, a(δ)), as [`NormalModel::evaluate`].
+    #[inline(always)]
+    fn stored_potential(&self, pair: &Hertz, overlap: f64, _solver_u: f64) -> Option<f64> {
+        Some(pair.potential(overlap, pair.contact_radius(overlap)))
     }
 
     /// Hertz has no equilibrium: the tangent stiffness at δ = 1e-3 R.

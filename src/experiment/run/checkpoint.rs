@@ -1061,6 +1061,7 @@ impl Checkpoint {
         sim.time = self.time;
         sim.dissipated = self.dissipated;
         sim.last = self.last;
+        sim.forget_stored_energies();
         sim.contacts_made = self.contacts_made;
         sim.contacts_broken = self.contacts_broken;
         Ok(self.progress)
