@@ -63,6 +63,71 @@ impl Particles {
     }
 }
 
+impl Particles {
+    /// Reorder every per-particle array: new particle k is old particle `order[k]` (`order` a
+    /// permutation of 0..len).
+    pub fn permute(&mut self, order: &[u32]) {
+        assert_eq!(order.len(), self.len(), "permutation of the wrong length");
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            let old = std::mem::take(v);
+            v.extend(order.iter().map(|&k| old[k as usize]));
+        }
+        apply(&mut self.position, order);
+        apply(&mut self.velocity, order);
+        apply(&mut self.omega, order);
+        apply(&mut self.orientation, order);
+        apply(&mut self.force, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.inertia, order);
+        apply(&mut self.kind, order);
+        apply(&mut self.body, order);
+        apply(&mut self.prescribed, order);
+    }
+}
+
+/// Morton (Z-order) code of cell coordinates (the low 21 bits of each), bits interleaved x, y, z.
+fn morton3(x: u32, y: u32, z: u32) -> u64 {
+    fn spread(v: u32) -> u64 {
+        // 21 bits → every third bit
+        let mut x = (v & 0x1f_ffff) as u64;
+        x = (x | (x << 32)) & 0x1f00000000ffff;
+        x = (x | (x << 16)) & 0x1f0000ff0000ff;
+        x = (x | (x << 8)) & 0x100f00f00f00f00f;
+        x = (x | (x << 4)) & 0x10c30c30c30c30c3;
+        x = (x | (x << 2)) & 0x1249249249249249;
+        x
+    }
+    spread(x) | (spread(y) << 1) | (spread(z) << 2)
+}
+
+/// The order of `positions` along a Morton curve over cubic cells of side `cell` (m) from the
+/// lower corner of their bounding box: `order[k]` is the index of the k-th particle on the curve
+/// (ties, and non-finite positions, keep the input order). Neighbours in space become
+/// neighbours in memory, which the pair pass's gathers of particle state reward at large N.
+pub fn morton_order(positions: &[Vector3<f64>], cell: f64) -> Vec<u32> {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    for p in positions {
+        lo = lo.inf(p);
+    }
+    let key = |p: &Vector3<f64>| -> u64 {
+        let c = |a: f64, l: f64| {
+            let v = ((a - l) / cell).floor();
+            if v.is_finite() && v > 0.0 {
+                v.min((1u32 << 21) as f64 - 1.0) as u32
+            } else {
+                0
+            }
+        };
+        morton3(c(p.x, lo.x), c(p.y, lo.y), c(p.z, lo.z))
+    };
+    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
+    // stable: equal keys keep the input order
+    order.sort_by_key(|&k| key(&positions[k as usize]));
+    order
+}
+
 /// One particle to add to a system.
 #[derive(Debug, Clone, Copy)]
 pub struct ParticleSpec {
@@ -116,6 +181,17 @@ impl System {
         System { particles, model }
     }
 
+    /// Renumber the particles along a Morton curve over cells of the largest diameter
+    /// ([`morton_order`]); returns the permutation: new particle k was particle `order[k]`
+    /// ([`in_input_order`] puts per-particle values back). Changes the summation order of the
+    /// force pass, hence the round-off of aggregate runs: opt-in (used by `dustmd bench
+    /// --study`), not applied by the scene and collision builders.
+    pub fn reorder_morton(&mut self) -> Vec<u32> {
+        let order = morton_order(&self.particles.position, 2.0 * self.max_radius());
+        self.particles.permute(&order);
+        order
+    }
+
     /// Pair-type parameters of particles i and j.
     #[inline]
     pub fn pair(&self, i: usize, j: usize) -> &PairParams {
@@ -133,5 +209,67 @@ impl System {
     /// Smallest radius (m).
     pub fn min_radius(&self) -> f64 {
         self.model.min_radius()
+    }
+}
+
+/// Per-particle `values` of a system renumbered by `order` ([`System::reorder_morton`]) in the
+/// input order: element `order[k]` of the result is `values[k]`.
+pub fn in_input_order<T: Copy + Default>(values: &[T], order: &[u32]) -> Vec<T> {
+    assert_eq!(
+        values.len(),
+        order.len(),
+        "values and permutation differ in length"
+    );
+    let mut out = vec![T::default(); values.len()];
+    for (v, &k) in values.iter().zip(order) {
+        out[k as usize] = *v;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_code_interleaves_the_bits() {
+        assert_eq!(morton3(1, 0, 0), 1);
+        assert_eq!(morton3(0, 1, 0), 2);
+        assert_eq!(morton3(0, 0, 1), 4);
+        assert_eq!(morton3(3, 0, 0), 0b1001);
+        assert_eq!(morton3(0x1f_ffff, 0x1f_ffff, 0x1f_ffff), (1u64 << 63) - 1);
+    }
+
+    #[test]
+    fn morton_order_is_a_permutation_that_groups_cells_and_round_trips() {
+        // a shuffled 8 x 8 x 8 grid of unit spacing: the first 8 on the curve are one 2x2x2 block
+        let mut pts = vec![];
+        for k in 0..512u32 {
+            let s = (k * 389 + 17) % 512; // a permutation of 0..512 (389 odd)
+            pts.push(Vector3::new(
+                (s % 8) as f64,
+                ((s / 8) % 8) as f64,
+                (s / 64) as f64,
+            ));
+        }
+        let order = morton_order(&pts, 1.0);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..512).collect::<Vec<u32>>());
+        for &k in &order[..8] {
+            let p = pts[k as usize];
+            assert!(p.x < 2.0 && p.y < 2.0 && p.z < 2.0, "{p:?}");
+        }
+        // the curve visits cells in increasing code
+        let codes: Vec<u64> = order
+            .iter()
+            .map(|&k| {
+                let p = pts[k as usize];
+                morton3(p.x as u32, p.y as u32, p.z as u32)
+            })
+            .collect();
+        assert!(codes.windows(2).all(|w| w[0] < w[1]));
+        let permuted: Vec<Vector3<f64>> = order.iter().map(|&k| pts[k as usize]).collect();
+        assert_eq!(in_input_order(&permuted, &order), pts);
     }
 }

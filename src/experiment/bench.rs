@@ -648,6 +648,8 @@ pub struct StudyRow {
     pub threads: usize,
     /// Energy booking on (the production kernel) or off.
     pub booked: bool,
+    /// Monomers renumbered along a Morton curve before the run ([`System::reorder_morton`]).
+    pub morton: bool,
     /// Monomer-steps per second of wall time, fastest round.
     pub monomer_steps_per_s: f64,
     /// Wall time of every round (s).
@@ -671,7 +673,7 @@ pub struct StudyBench {
 /// The study scene of issue 14 in one collision: two hcp lattice aggregates of
 /// `monomers_each` silica monomers, filling 0.55, preset `seizinger_silicate`, dt 2e-10 s,
 /// head-on at 0.03 m/s from a 1e-10 m gap. Each configuration (1 thread booked and unbooked,
-/// 2 threads booked) runs `steps` steps from the same initial state, `rounds` times,
+/// 2 threads booked, 1 thread booked with the monomers in Morton order) runs `steps` steps from the same initial state, `rounds` times,
 /// interleaved; the fastest round counts. (The lane kernel of issue 10 item 1 does not exist
 /// yet: when it does, it becomes one more configuration here.)
 pub fn study_collision(
@@ -696,16 +698,24 @@ pub fn study_collision(
     };
     let collision = head_on_pair(lattice, monomers_each, dt, velocity)?;
     let initial = aggregate_collision::build(&collision)?;
-    let configs = [(1, true), (1, false), (2, true)];
+    let mut initial_morton = initial.clone();
+    initial_morton.reorder_morton();
+    let configs = [
+        (1, true, false),
+        (1, false, false),
+        (2, true, false),
+        (1, true, true),
+    ];
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
         .map_err(|e| crate::error::Error::param("threads", e.to_string(), "a 2-thread pool"))?;
     let mut rows: Vec<StudyRow> = configs
         .iter()
-        .map(|&(threads, booked)| StudyRow {
+        .map(|&(threads, booked, morton)| StudyRow {
             threads,
             booked,
+            morton,
             monomer_steps_per_s: 0.0,
             round_seconds: vec![],
         })
@@ -736,7 +746,12 @@ pub fn study_collision(
                 )
             };
             let t = pool.install(|| -> Result<f64> {
-                let mut sim = Simulation::new(initial.clone(), opts)?;
+                let system = if row.morton {
+                    &initial_morton
+                } else {
+                    &initial
+                };
+                let mut sim = Simulation::new(system.clone(), opts)?;
                 monomers = sim.system.particles.len();
                 contacts = sim.last.active;
                 let t0 = Instant::now();
@@ -781,21 +796,26 @@ pub fn study_table(r: &StudyBench) -> String {
             s,
             "{:<34} {:>14.4e} monomer-steps/s",
             format!(
-                "dustmd, {} thread{}, {}",
+                "dustmd, {} thread{}, {}{}",
                 row.threads,
                 if row.threads > 1 { "s" } else { "" },
                 if row.booked {
                     "booked"
                 } else {
                     "no energy booking"
-                }
+                },
+                if row.morton { ", Morton order" } else { "" }
             ),
             row.monomer_steps_per_s
         );
     }
     if let (Some(one), Some(two)) = (
-        r.rows.iter().find(|x| x.threads == 1 && x.booked),
-        r.rows.iter().find(|x| x.threads == 2 && x.booked),
+        r.rows
+            .iter()
+            .find(|x| x.threads == 1 && x.booked && !x.morton),
+        r.rows
+            .iter()
+            .find(|x| x.threads == 2 && x.booked && !x.morton),
     ) {
         let _ = writeln!(
             s,
@@ -834,13 +854,16 @@ mod tests {
     fn study_bench_runs_every_configuration_on_the_same_scene() {
         let r = study_collision(60, 5, 1, &mut |_| {}).unwrap();
         assert!(r.monomers >= 100, "{}", r.monomers);
-        assert_eq!(r.rows.len(), 3);
+        assert_eq!(r.rows.len(), 4);
+        assert_eq!(r.rows.iter().filter(|x| x.morton).count(), 1);
         assert!(r.rows.iter().all(|x| x.round_seconds.len() == 1
             && x.monomer_steps_per_s.is_finite()
             && x.monomer_steps_per_s > 0.0));
         let t = study_table(&r);
         assert!(
-            t.contains("2 threads / 1 thread") && t.contains("no energy booking"),
+            t.contains("2 threads / 1 thread")
+                && t.contains("no energy booking")
+                && t.contains("Morton order"),
             "{t}"
         );
         assert!(study_collision(60, 0, 1, &mut |_| {}).is_err());
