@@ -147,6 +147,43 @@ fn every_error_class_has_a_clear_message() {
             "endless_duration.toml",
             &["`run.duration`", "1e300 s", "at most 1e12 steps"],
         ),
+        // LIGGGHTS family (issue 12)
+        (
+            "sjkr_without_energy_density.toml",
+            &[
+                "`model.normal.cohesion_energy_density`",
+                "missing",
+                "> 0 Pa",
+            ],
+        ),
+        (
+            "sjkr_zero_energy_density.toml",
+            &[
+                "`model.normal.cohesion_energy_density`",
+                "> 0 Pa",
+                "not the surface energy",
+            ],
+        ),
+        (
+            "unknown_cohesion.toml",
+            &[
+                "`model.normal.cohesion`",
+                "unknown cohesion `jkr`",
+                "\"sjkr\" or \"sjkr2\"",
+            ],
+        ),
+        (
+            "history_without_friction.toml",
+            &["`model.sliding.friction`", "missing", ">= 0"],
+        ),
+        (
+            "epsd2_with_jkr.toml",
+            &["`model.rolling`", "epsd2", "`hertz` or `thornton_ning`"],
+        ),
+        (
+            "history_with_sds.toml",
+            &["`model.rolling`", "history", "rolling `epsd2` or none"],
+        ),
     ];
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad_scenes");
     let fixtures = std::fs::read_dir(&dir).unwrap().count();

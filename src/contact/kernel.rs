@@ -3,6 +3,7 @@
 //! [`super::normal::NormalModel`], called by the force pass monomorphised per law.)
 
 use super::lammps_tangential::{self, LammpsSlots};
+use super::liggghts::{self, LiggghtsSlots};
 use super::normal::NormalState;
 use super::wada::{self, WadaSlots};
 pub use super::NormalResult;
@@ -28,10 +29,13 @@ pub struct HistoryRefs<'a> {
 pub struct TangentialPlan {
     pub wada: WadaSlots,
     pub lammps: LammpsSlots,
+    pub liggghts: LiggghtsSlots,
     /// Some Wada slot is enabled.
     pub any_wada: bool,
     /// Some LAMMPS-family slot is enabled.
     pub any_lammps: bool,
+    /// Some LIGGGHTS-family slot is enabled.
+    pub any_liggghts: bool,
 }
 
 impl TangentialPlan {
@@ -43,18 +47,21 @@ impl TangentialPlan {
             twisting: matches!(model.twisting, Some(Twisting::Wada { .. })),
         };
         let lammps = LammpsSlots::from_model(model);
+        let liggghts = LiggghtsSlots::from_model(model);
         TangentialPlan {
             wada,
             lammps,
+            liggghts,
             any_wada: wada.sliding || wada.rolling || wada.twisting,
             any_lammps: !lammps.is_empty(),
+            any_liggghts: !liggghts.is_empty(),
         }
     }
 
     /// True when some tangential slot is enabled.
     #[inline]
     pub fn any(&self) -> bool {
-        self.any_wada || self.any_lammps
+        self.any_wada || self.any_lammps || self.any_liggghts
     }
 }
 
@@ -120,7 +127,19 @@ pub fn tangential_planned(
             energy,
         );
     }
-    if plan.any_lammps {
+    if plan.any_liggghts {
+        // the LIGGGHTS family owns the sliding/rolling arrays of its slots (validated: never
+        // together with mindlin/sds)
+        liggghts::evaluate(
+            &plan.liggghts,
+            &p.props,
+            kin,
+            sliding,
+            rolling,
+            forces,
+            energy,
+        );
+    } else if plan.any_lammps {
         lammps_tangential::evaluate(
             &plan.lammps,
             &p.props,

@@ -488,6 +488,7 @@ mod tests {
             previous_contact_radius: None,
             normal_elastic_force: j.force(overlap),
             normal_damping_coefficient: 0.0,
+            cap_normal_force: 0.0,
             dt: DT,
         }
     }
@@ -1083,6 +1084,7 @@ mod tests {
                 previous_contact_radius: None,
                 normal_elastic_force: fne,
                 normal_damping_coefficient: c,
+                cap_normal_force: 0.0,
                 dt: step_dt,
             };
             let (f, e) = step(slots, &p, fc, &k, &mut h);

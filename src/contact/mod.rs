@@ -11,6 +11,7 @@ pub mod history;
 pub mod jkr;
 pub mod kernel;
 pub mod lammps_tangential;
+pub mod liggghts;
 pub mod normal;
 pub mod resolved;
 pub mod thornton_ning;
@@ -59,6 +60,12 @@ pub enum Sliding {
         /// Static friction coefficient μ_s.
         friction: f64,
     },
+    /// LIGGGHTS `tangential history` (3.8.0): Coulomb-capped spring `k_t = 8G* sqrt(Rδ)`,
+    /// cap μ|F_n| (docs/liggghts-family/SPEC.md §4; [`liggghts`]).
+    History {
+        /// Friction coefficient μ (`coefficientFriction`).
+        friction: f64,
+    },
 }
 
 /// Rolling slot.
@@ -77,6 +84,12 @@ pub enum Rolling {
         /// γ_roll (N s/m).
         damping: f64,
         /// μ_roll (dimensionless).
+        friction: f64,
+    },
+    /// LIGGGHTS `rolling_friction epsd2` (3.8.0): torque spring `k_r = k_t R²`, cap μ_r|F_n|R
+    /// (docs/liggghts-family/SPEC.md §5.1; [`liggghts`]).
+    Epsd2 {
+        /// Rolling friction coefficient μ_r (`coefficientRollingFriction`, dimensionless).
         friction: f64,
     },
 }
@@ -134,8 +147,14 @@ impl ContactModel {
         HistoryLayout {
             pointers: wada_s || wada_r,
             twist: self.twisting.is_some(),
-            sliding: matches!(self.sliding, Some(Sliding::Mindlin { .. })),
-            rolling: matches!(self.rolling, Some(Rolling::Sds { .. })),
+            sliding: matches!(
+                self.sliding,
+                Some(Sliding::Mindlin { .. } | Sliding::History { .. })
+            ),
+            rolling: matches!(
+                self.rolling,
+                Some(Rolling::Sds { .. } | Rolling::Epsd2 { .. })
+            ),
             normal: self.normal.has_state(),
         }
     }
@@ -156,6 +175,7 @@ impl ContactModel {
             }
         }
         self.normal.validate(self)?;
+        self.validate_liggghts_family()?;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let nonneg = |v: f64| v.is_finite() && v >= 0.0;
         match self.damping {
@@ -195,11 +215,17 @@ impl ContactModel {
                     return Err(("sliding", format!("friction = {friction} must be >= 0")));
                 }
             }
+            Some(Sliding::History { friction }) if !nonneg(friction) => {
+                return Err(("sliding", format!("friction = {friction} must be >= 0")));
+            }
             _ => {}
         }
         match self.rolling {
             Some(Rolling::Wada { modifier }) if !pos(modifier) => {
                 return Err(("rolling", format!("modifier = {modifier} must be > 0")))
+            }
+            Some(Rolling::Epsd2 { friction }) if !nonneg(friction) => {
+                return Err(("rolling", format!("friction = {friction} must be >= 0")));
             }
             Some(Rolling::Sds {
                 stiffness,
@@ -228,6 +254,49 @@ impl ContactModel {
                 ))
             }
             _ => {}
+        }
+        Ok(())
+    }
+}
+
+impl ContactModel {
+    /// The LIGGGHTS-family slots (`history`, `epsd2`) run on their own: not with the other
+    /// families' sliding/rolling slots nor a twisting slot, and on the normal laws whose
+    /// `sidata.Fn` they were specified with (hertz, thornton_ning).
+    fn validate_liggghts_family(&self) -> Result<(), (&'static str, String)> {
+        let lig_s = matches!(self.sliding, Some(Sliding::History { .. }));
+        let lig_r = matches!(self.rolling, Some(Rolling::Epsd2 { .. }));
+        if !(lig_s || lig_r) {
+            return Ok(());
+        }
+        let (slot, name) = if lig_s {
+            ("sliding", "sliding `history`")
+        } else {
+            ("rolling", "rolling `epsd2`")
+        };
+        if matches!(self.normal, Normal::Jkr(_)) {
+            return Err((
+                slot,
+                format!("{name} (LIGGGHTS family) needs normal = `hertz` or `thornton_ning` (its cap uses their force)"),
+            ));
+        }
+        if self.sliding.is_some() && !lig_s {
+            return Err((
+                "sliding",
+                format!("{name} (LIGGGHTS family) combines only with sliding `history` or none"),
+            ));
+        }
+        if self.rolling.is_some() && !lig_r {
+            return Err((
+                "rolling",
+                format!("{name} (LIGGGHTS family) combines only with rolling `epsd2` or none"),
+            ));
+        }
+        if self.twisting.is_some() {
+            return Err((
+                "twisting",
+                format!("{name} (LIGGGHTS family) has no twisting slot: use none"),
+            ));
         }
         Ok(())
     }
@@ -344,6 +413,9 @@ pub struct ContactKinematics {
     pub normal_elastic_force: f64,
     /// Normal damping coefficient F_d/δ̇ (kg/s) (LAMMPS: damp_normal_prefactor).
     pub normal_damping_coefficient: f64,
+    /// Normal force the LIGGGHTS-family caps use (N; LIGGGHTS `sidata.Fn`): the law's
+    /// [`NormalModel::cap_force`] plus the normal damping force.
+    pub cap_normal_force: f64,
     /// Time step (s).
     pub dt: f64,
 }

@@ -129,6 +129,13 @@ pub trait NormalModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     fn pull_off_force(&self, _pair: &Self::Pair) -> f64 {
         0.0
     }
+    /// Normal force (N, repulsive positive) that the LIGGGHTS-family friction and rolling caps
+    /// use (LIGGGHTS `sidata.Fn` without the damping part, which the force pass adds), for a
+    /// live contact at overlap δ (m) evaluated as `nr`. Default: the elastic force.
+    #[inline(always)]
+    fn cap_force(&self, _pair: &Self::Pair, _overlap: f64, nr: &NormalResult) -> f64 {
+        nr.elastic_force
+    }
     /// Contact radius of the previous evaluation (m) from the previous solver value, when the
     /// law knows it exactly; `None`: reconstructed by the tangential slots where needed.
     #[inline(always)]
@@ -281,7 +288,10 @@ mod tests {
             })),
             r#"{"kind":"jkr","detach":"force"}"#
         );
-        assert_eq!(json(Normal::Hertz(HertzNormal)), r#"{"kind":"hertz"}"#);
+        assert_eq!(
+            json(Normal::Hertz(HertzNormal::default())),
+            r#"{"kind":"hertz"}"#
+        );
         assert_eq!(
             json(Normal::ThorntonNing(TnNormal {
                 variant: TnVariant::Liggghts,

@@ -317,6 +317,8 @@ impl ResolvedModel {
                 Sliding::Mindlin { stiffness, .. } => {
                     stiffness.unwrap_or(8.0 * p.props.effective_shear_modulus) * a_ref
                 }
+                // LIGGGHTS k_t = 8G* sqrt(Rδ) at the reference radius
+                Sliding::History { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
             };
             two_pi * (mass / (7.0 * k_s)).sqrt()
         });
@@ -325,6 +327,8 @@ impl ResolvedModel {
             let k_r = match ro {
                 Rolling::Wada { .. } => p.wada.rolling_stiffness,
                 Rolling::Sds { stiffness, .. } => stiffness,
+                // epsd2: torque stiffness k_t R², i.e. k_t in the k_r R² form used here
+                Rolling::Epsd2 { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
             };
             two_pi * (inertia / (2.0 * k_r * r * r)).sqrt()
         });
@@ -484,7 +488,7 @@ mod tests {
     #[test]
     fn hertz_through_the_registry() {
         let mut spec = ContactModel::jkr(Detach::Displacement);
-        spec.normal = crate::contact::Normal::Hertz(crate::contact::HertzNormal);
+        spec.normal = crate::contact::Normal::Hertz(crate::contact::HertzNormal::default());
         let r = ResolvedModel::single(Material::SILICA, spec);
         assert_eq!(r.max_break_distance(), 0.0);
         assert_eq!(r.energy_unit(), None);

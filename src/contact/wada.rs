@@ -302,6 +302,7 @@ mod tests {
             previous_contact_radius: None,
             normal_elastic_force: 0.0,
             normal_damping_coefficient: 0.0,
+            cap_normal_force: 0.0,
             dt,
         }
     }

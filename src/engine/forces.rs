@@ -919,8 +919,11 @@ impl NormalVisitor for Pass<'_> {
             }
             TangentialKind::Planned => {
                 let w = &views.plan.wada;
+                let l = &views.plan.liggghts;
                 (!(w.sliding || w.rolling) || (full(hl[0]) && full(hl[1])))
                     && (!w.twisting || full(hl[2]))
+                    && (l.sliding.is_none() || full(hl[3]))
+                    && (l.rolling.is_none() || full(hl[4]))
             }
             TangentialKind::None => true,
         };
@@ -1127,6 +1130,7 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
             previous_contact_radius: v.law.previous_contact_radius(np, u_prev),
             normal_elastic_force: nr.elastic_force,
             normal_damping_coefficient: damping_coefficient,
+            cap_normal_force: v.law.cap_force(np, overlap, &nr) + damping_force,
             // the set-up evaluation (t = 0) increments no history, as LAMMPS `run` set-up
             dt: if v.book_events { v.dt } else { 0.0 },
         };

@@ -510,7 +510,7 @@ impl ModelChoice {
                 return Err(ModelChoiceError::YieldWithoutThorntonNing);
             }
             return Ok(match normal {
-                NormalLaw::Hertz => Normal::Hertz(HertzNormal),
+                NormalLaw::Hertz => Normal::Hertz(HertzNormal::default()),
                 _ => Normal::Jkr(JkrNormal { detach }),
             });
         }
@@ -666,7 +666,7 @@ mod tests {
         let (_, m) = choice(|c| c.normal = Some(NormalLaw::Hertz))
             .resolve()
             .unwrap();
-        assert_eq!(m.normal, Normal::Hertz(HertzNormal));
+        assert_eq!(m.normal, Normal::Hertz(HertzNormal::default()));
         let e = choice(|c| {
             c.normal = Some(NormalLaw::Hertz);
             c.detach = Some(Detach::Force);

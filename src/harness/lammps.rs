@@ -107,6 +107,30 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "detach = \"force\"",
         ));
     }
+    if let Normal::Hertz(crate::contact::HertzNormal { cohesion: Some(_) }) = m.normal {
+        return Err(unsupported(
+            scene,
+            "model.normal.cohesion",
+            "sjkr/sjkr2 cohesion is LIGGGHTS-only (pair_style granular has no cohesion added to hertz; write the LIGGGHTS deck)",
+            "no cohesion (kind = \"hertz\" alone)",
+        ));
+    }
+    if let Some(Sliding::History { .. }) = m.sliding {
+        return Err(unsupported(
+            scene,
+            "model.sliding",
+            "`history` is LIGGGHTS' tangential model (increment-then-project, no damping in the cap): no LAMMPS equivalent (write the LIGGGHTS deck)",
+            "kind = \"mindlin\" or no sliding slot",
+        ));
+    }
+    if let Some(Rolling::Epsd2 { .. }) = m.rolling {
+        return Err(unsupported(
+            scene,
+            "model.rolling",
+            "`epsd2` is LIGGGHTS' rolling model (capped torque spring): no LAMMPS equivalent (write the LIGGGHTS deck)",
+            "kind = \"sds\" or no rolling slot",
+        ));
+    }
     if let Some(Sliding::Wada { .. }) = m.sliding {
         return Err(unsupported(
             scene,

@@ -20,7 +20,8 @@
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
-use crate::contact::{Damping, Normal, TnNormal};
+use crate::contact::hertz::CohesionKind;
+use crate::contact::{Damping, HertzNormal, Normal, Rolling, Sliding, TnNormal};
 use crate::engine::neighbor::NeighborList;
 use crate::material::PairProperties;
 use crate::output::data_file::DataWriteOptions;
@@ -79,6 +80,22 @@ fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &st
     }
 }
 
+fn sliding_kind(s: &Sliding) -> &'static str {
+    match s {
+        Sliding::Wada { .. } => "wada",
+        Sliding::Mindlin { .. } => "mindlin",
+        Sliding::History { .. } => "history",
+    }
+}
+
+fn rolling_kind(r: &Rolling) -> &'static str {
+    match r {
+        Rolling::Wada { .. } => "wada",
+        Rolling::Sds { .. } => "sds",
+        Rolling::Epsd2 { .. } => "epsd2",
+    }
+}
+
 /// Check that LIGGGHTS 3.8 can express the scene (with the given normal model); names the slot.
 pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result<()> {
     let m = &scene.model;
@@ -98,19 +115,49 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
             "no damping slot, or kind = \"none\"",
         ));
     }
-    for (slot, set) in [
-        ("model.sliding", m.sliding.is_some()),
-        ("model.rolling", m.rolling.is_some()),
-        ("model.twisting", m.twisting.is_some()),
-    ] {
-        if set {
+    match m.sliding {
+        None | Some(Sliding::History { .. }) => {}
+        Some(other) => {
             return Err(unsupported(
                 scene,
-                slot,
-                "the LIGGGHTS writer supports the normal slot only (its tangential models differ from mindlin/sds/marshall/wada)",
-                "no tangential slots (use the LAMMPS deck for them)",
-            ));
+                "model.sliding",
+                format!(
+                    "`{}` has no LIGGGHTS 3.8 equivalent (no `tangential mindlin`, no contact pointers; the LAMMPS rescale-after-projection and a cap mu|F_ne + 2F_c| cannot be expressed)",
+                    sliding_kind(&other)
+                ),
+                "kind = \"history\" or no sliding slot (use the LAMMPS deck for mindlin)",
+            ))
         }
+    }
+    match m.rolling {
+        None | Some(Rolling::Epsd2 { .. }) => {}
+        Some(other) => {
+            return Err(unsupported(
+                scene,
+                "model.rolling",
+                format!(
+                    "`{}` has no LIGGGHTS 3.8 equivalent (its rolling models are epsd/epsd2/epsd3/cdt: no xi_crit law, no user rolling stiffness)",
+                    rolling_kind(&other)
+                ),
+                "kind = \"epsd2\" or no rolling slot",
+            ))
+        }
+    }
+    if m.twisting.is_some() {
+        return Err(unsupported(
+            scene,
+            "model.twisting",
+            "LIGGGHTS 3.8 has no twisting model (only epsd2's torsionTorque, which merges twist into the rolling spring)",
+            "no twisting slot",
+        ));
+    }
+    if let (Some(_), Normal::Hertz(HertzNormal { cohesion: Some(_) })) = (tn, m.normal) {
+        return Err(unsupported(
+            scene,
+            "model.normal.cohesion",
+            "thornton_ning + sjkr counts the adhesion twice (LIGGGHTS accepts it silently)",
+            "no cohesion with thornton_ning parameters",
+        ));
     }
     let mat = &scene.material;
     if let Err((field, valid)) = mat.validate() {
@@ -139,7 +186,7 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
                 ">= 0 J/m^2 (one surface)",
             ));
         }
-        if p.friction_dummy != 0.0 {
+        if p.friction_dummy != 0.0 && m.sliding.is_none() {
             return Err(HarnessError::option(
                 "friction_dummy",
                 format!(
@@ -232,6 +279,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let plan = deck::DeckPlan::new(scene, &opts.name, opts.print_every)?;
     let (dt, steps, print_every) = (plan.dt, plan.steps, plan.print_every);
     let mat = scene.material;
+    let m = &scene.model;
     let (n_atoms, nt, skin) = (plan.n_atoms, plan.n_bodies, plan.skin);
     let name = &opts.name;
     let (data_file, output_file, scene_name) =
@@ -269,7 +317,13 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let _ = writeln!(w, "hard_particles  yes                    # LIGGGHTS refuses youngsModulus > 1e9 Pa in SI otherwise");
     let _ = writeln!(w, "read_data       {data_file}");
     let _ = writeln!(w, "neighbor        {} bin   # skin, m", num(skin));
-    let _ = writeln!(w, "neigh_modify    delay 0");
+    // a history model: reset every history when a pair separates (SPEC §7), as the engine does
+    let histories = m.sliding.is_some() || m.rolling.is_some();
+    if histories {
+        let _ = writeln!(w, "neigh_modify    delay 0 contact_distance_factor 1.01   # histories zeroed on separation (as dustmd's reset at break)");
+    } else {
+        let _ = writeln!(w, "neigh_modify    delay 0");
+    }
     let _ = writeln!(w);
     let _ = writeln!(
         w,
@@ -284,8 +338,26 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let (model, restitution, friction) = match tn {
         None => {
             let _ = writeln!(w, "# hertz without damping: coefficientRestitution = 1 gives beta = ln(e)/sqrt(ln(e)^2 + pi^2) = 0");
-            let _ = writeln!(w, "# coefficientFriction = 0: no sliding slot in the scene (tangential no_history caps |Ft| at mu |Fn|)");
-            ("hertz", 1.0, 0.0)
+            match m.sliding {
+                Some(Sliding::History { friction }) => ("hertz", 1.0, friction),
+                _ => {
+                    let _ = writeln!(w, "# coefficientFriction = 0: no sliding slot in the scene (tangential no_history caps |Ft| at mu |Fn|)");
+                    ("hertz", 1.0, 0.0)
+                }
+            }
+        }
+        Some(p) if m.sliding.is_some() => {
+            let Some(Sliding::History { friction }) = m.sliding else {
+                unreachable!("checked by check_scene")
+            };
+            let _ = writeln!(
+                w,
+                "# thornton_ning replaces the scene's normal slot: yield ratio {} (a_y = ratio r_i), gamma = {} J/m^2 (one surface)",
+                num(p.yield_ratio),
+                num(p.surface_energy_gamma)
+            );
+            let _ = writeln!(w, "# coefficientRestitution = 1: with tangential history thornton_ning's gamma_t = +2 sqrt(5/6) beta sqrt(kt m*) would pump energy in for e < 1");
+            ("thornton_ning", 1.0, friction)
         }
         Some(p) => {
             let _ = writeln!(
@@ -341,10 +413,40 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
             ))
         );
     }
-    let _ = writeln!(
-        w,
-        "pair_style      gran model {model} tangential no_history"
-    );
+    let mut style = format!("gran model {model}");
+    style += match m.sliding {
+        Some(Sliding::History { .. }) => " tangential history",
+        _ => " tangential no_history",
+    };
+    if let (None, Normal::Hertz(HertzNormal { cohesion: Some(c) })) = (tn, m.normal) {
+        let pp = PairProperties::mix(&mat, scene.bodies[0].radius, &mat, scene.bodies[0].radius);
+        let _ = writeln!(w, "# cohesionEnergyDensity is a stress k (Pa), not a surface energy: F_coh = -k A(delta) while overlapping; pair 1 1 pull-off (2/3) pi^3 R^2 k^3/E*^2 = {} N", num(match c.kind {
+            CohesionKind::Sjkr => 2.0 / 3.0,
+            CohesionKind::Sjkr2 => 16.0 / 3.0,
+        } * std::f64::consts::PI.powi(3) * pp.reduced_radius.powi(2) * c.energy_density.powi(3) / pp.effective_modulus.powi(2)));
+        let _ = writeln!(
+            w,
+            "fix             m7 all property/global cohesionEnergyDensity peratomtypepair {}",
+            per_pair(c.energy_density)
+        );
+        style += match c.kind {
+            CohesionKind::Sjkr => " cohesion sjkr",
+            CohesionKind::Sjkr2 => " cohesion sjkr2",
+        };
+    }
+    if let Some(Rolling::Epsd2 { friction }) = m.rolling {
+        let _ = writeln!(
+            w,
+            "# epsd2: rolling torque spring k_t R^2 capped at mu_r |Fn| R (R reduced radius)"
+        );
+        let _ = writeln!(
+            w,
+            "fix             m8 all property/global coefficientRollingFriction peratomtypepair {}",
+            per_pair(friction)
+        );
+        style += " rolling_friction epsd2";
+    }
+    let _ = writeln!(w, "pair_style      {style}");
     let _ = writeln!(w, "pair_coeff      * *");
     let _ = writeln!(w, "timestep        {}   # s, the scene's dt", num(dt));
     let _ = writeln!(w);

@@ -186,7 +186,7 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "sliding")? {
         let p = "model.sliding";
-        model.sliding = match c.kind(p, t, &["none", "wada", "mindlin"])? {
+        model.sliding = match c.kind(p, t, &["none", "wada", "mindlin", "history"])? {
             "none" => {
                 c.known(p, t, &["kind"])?;
                 None
@@ -195,6 +195,15 @@ fn parse_model(
                 c.known(p, t, &["kind", "modifier"])?;
                 Some(Sliding::Wada {
                     modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
+                })
+            }
+            "history" => {
+                c.known(p, t, &["kind", "friction"])?;
+                let valid = ">= 0 (LIGGGHTS coefficientFriction mu)";
+                Some(Sliding::History {
+                    friction: c
+                        .f64_in(p, t, "friction", non_negative, valid)?
+                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
                 })
             }
             _ => {
@@ -215,7 +224,7 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "rolling")? {
         let p = "model.rolling";
-        model.rolling = match c.kind(p, t, &["none", "wada", "sds"])? {
+        model.rolling = match c.kind(p, t, &["none", "wada", "sds", "epsd2"])? {
             "none" => {
                 c.known(p, t, &["kind"])?;
                 None
@@ -224,6 +233,15 @@ fn parse_model(
                 c.known(p, t, &["kind", "modifier"])?;
                 Some(Rolling::Wada {
                     modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
+                })
+            }
+            "epsd2" => {
+                c.known(p, t, &["kind", "friction"])?;
+                let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
+                Some(Rolling::Epsd2 {
+                    friction: c
+                        .f64_in(p, t, "friction", non_negative, valid)?
+                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
                 })
             }
             _ => {
