@@ -26,6 +26,7 @@ const CASES: &[&str] = &[
     "jkr_headon_undamped",
     "jkr_pulloff",
     "lammps_springs",
+    "lig_pair",
     "tn_headon",
 ];
 
@@ -93,6 +94,11 @@ fn recorded_jkr_pulloff() {
 #[test]
 fn recorded_lammps_springs() {
     recorded("lammps_springs");
+}
+
+#[test]
+fn recorded_lig_pair() {
+    recorded("lig_pair");
 }
 
 #[test]
@@ -171,6 +177,11 @@ fn live_jkr_pulloff() {
 #[test]
 fn live_lammps_springs() {
     live("lammps_springs");
+}
+
+#[test]
+fn live_lig_pair() {
+    live("lig_pair");
 }
 
 #[test]

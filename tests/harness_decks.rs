@@ -361,3 +361,72 @@ fn decks_cli_writes_both_files_and_teaches_in_help() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("`model.normal`"));
 }
+
+/// Issue 12: the LIGGGHTS-only slots are refused by the LAMMPS writer, and the LIGGGHTS writer
+/// refuses what LIGGGHTS 3.8 cannot express (naming the slot), and maps the family's slots.
+#[test]
+fn liggghts_family_slots_are_mapped_or_refused_naming_the_slot() {
+    let sjkr =
+        "normal = { kind = \"hertz\", cohesion = \"sjkr\", cohesion_energy_density = 2.864e8 }";
+    let hertz = "normal = { kind = \"hertz\" }";
+    for (model, slot) in [
+        (sjkr.to_string(), "`model.normal.cohesion`"),
+        (
+            format!("{hertz}\nsliding = {{ kind = \"history\", friction = 0.5 }}"),
+            "`model.sliding`",
+        ),
+        (
+            format!("{hertz}\nrolling = {{ kind = \"epsd2\", friction = 0.1 }}"),
+            "`model.rolling`",
+        ),
+    ] {
+        let e = lammps_err(&scene_text(&model, ""));
+        assert!(e.contains(slot) && e.contains("LIGGGHTS deck"), "{e}");
+    }
+    let tn = ThorntonNingDeckParams {
+        yield_ratio: 0.05,
+        surface_energy_gamma: 0.02,
+        restitution_dummy: 0.9,
+        friction_dummy: 0.0,
+    };
+    for (model, tn, what) in [
+        (
+            format!("{hertz}\nrolling = {{ kind = \"sds\", stiffness = 1.0, friction = 0.1 }}"),
+            None,
+            "`model.rolling`",
+        ),
+        (
+            format!("{hertz}\nrolling = {{ kind = \"wada\" }}"),
+            None,
+            "`model.rolling`",
+        ),
+        (
+            format!("{hertz}\nsliding = {{ kind = \"mindlin\", friction = 0.5 }}"),
+            None,
+            "no `tangential mindlin`",
+        ),
+        (sjkr.to_string(), Some(tn), "counts the adhesion twice"),
+    ] {
+        let e = liggghts_err(&scene_text(&model, ""), tn);
+        assert!(e.contains(what), "{what}: {e}");
+    }
+    // the mapping: keyword order model, tangential, cohesion, rolling_friction; cdf 1.01
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ok.toml");
+    let model = format!(
+        "{sjkr}\nsliding = {{ kind = \"history\", friction = 0.5 }}\nrolling = {{ kind = \"epsd2\", friction = 0.1 }}"
+    );
+    std::fs::write(&p, scene_text(&model, "")).unwrap();
+    let sc = Scene::from_file(&p).unwrap();
+    let d = write_liggghts_deck(&sc, &LiggghtsDeckOptions::named("x")).unwrap();
+    for line in [
+        "pair_style      gran model hertz tangential history cohesion sjkr rolling_friction epsd2",
+        "coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5",
+        "cohesionEnergyDensity peratomtypepair 2 2.864e8 2.864e8 2.864e8 2.864e8",
+        "coefficientRollingFriction peratomtypepair 2 0.1 0.1 0.1 0.1",
+        "coefficientRestitution peratomtypepair 2 1 1 1 1",
+        "neigh_modify    delay 0 contact_distance_factor 1.01",
+    ] {
+        assert!(d.input.contains(line), "missing `{line}` in:\n{}", d.input);
+    }
+}

@@ -20,8 +20,9 @@ use std::process::ExitCode;
 /// stop = "separated"). Only the effects the scene enables are written; what the code cannot
 /// express is refused with the slot named: LAMMPS takes normal jkr (detach = "force") or
 /// hertz, damping none/constant/viscoelastic, sliding mindlin, rolling sds, twisting
-/// marshall/sds; LIGGGHTS takes normal hertz (no damping, no tangential slots) or, with
-/// --tn-yield-ratio, its thornton_ning model in place of the scene's normal slot.
+/// marshall/sds; LIGGGHTS takes normal hertz (no damping; optional cohesion sjkr/sjkr2) or
+/// thornton_ning (variant liggghts, or --tn-yield-ratio in place of the scene's normal slot),
+/// sliding history and rolling epsd2 (its `pair gran` family, docs/liggghts-family/SPEC.md).
 ///
 /// Example: dustmd decks reference_inputs/scenes/headon_force.toml --code lammps --out decks/
 #[derive(Debug, clap::Args)]

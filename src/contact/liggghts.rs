@@ -20,12 +20,18 @@
 //! Set-up call (`kin.dt == 0`, as LIGGGHTS' `shearupdate = 0`): nothing is incremented nor stored;
 //! the force follows from the stored history (capped, the cap not stored).
 //!
-//! Energy booking (SPEC §4, §5.1; k = current stiffness, k₀ of the previous step, reconstructed
-//! from the nve/sphere drift `x_ij(t) = d n − dt (v_i − v_j)`):
+//! Energy booking: the trapezoid balance of each spring over a step (the work velocity Verlet
+//! does with the forces of the previous and the current step). ξ₀, M₀ the history on entry,
+//! ξ₁ = ξ₀ + v_tr dt, ξ and M the stored values after projection and cap, M_t the trial torque,
+//! k = current stiffness, k₀ that of the previous step (reconstructed from the nve/sphere drift
+//! `x_ij(t) = d n − dt (v_i − v_j)`), k_r = k R²:
 //! - `stored` += `½k|ξ|²` + `|M|²/(2k_r)`;
-//! - `stiffness_change` += `½(k₀ − k)|ξ₀|²` + `½|M₀|²(1/k_r₀ − 1/k_r)`;
-//! - `sliding` += projection loss `½k(|ξ₀ + v dt|² − |P(ξ₀ + v dt)|²)` + cap loss
-//!   `½k(|ξ_trial|² − |ξ_capped|²)`; `rolling` += `(|M_trial|² − M_max²)/(2k_r)` at the cap.
+//! - `stiffness_change` += `½(k₀ − k) ξ₀·ξ₁` + `½|M₀|²(1/k_r₀ − 1/k_r)`;
+//! - `sliding` += `½k(ξ₀ + ξ)·(ξ₁ − ξ)` (projection and cap losses);
+//! - `rolling` += `(M₀ + M)·(M_t − M)/(2k_r)` (cap loss) + `½((M₀ + M)·n)(ω_rel·n) dt` (the
+//!   couple's work on the twist, which the spring does not store: M is never projected).
+//!
+//! With it, K + U + stored + booked channels is conserved to round-off for these slots.
 
 use nalgebra::Vector3;
 
@@ -109,40 +115,36 @@ pub fn evaluate(
         let v_tr = v_t - (c_i * kin.omega_i + c_j * kin.omega_j).cross(&n);
         let xi0 = *xi;
         let mut s = xi0;
-        let mut proj_loss = 0.0;
         if update {
             s += v_tr * dt;
-            let trial_sq = s.norm_squared();
             s -= s.dot(&n) * n;
-            proj_loss = 0.5 * k_t * (trial_sq - s.norm_squared());
         }
         let shrmag = s.norm();
         let mut f_t = -k_t * s;
         let f_shear = k_t * shrmag;
         let f_fric = mu * f_n;
-        let mut cap_loss = 0.0;
         if f_shear > f_fric {
             if shrmag != 0.0 {
                 f_t *= f_fric / f_shear;
                 if update {
-                    let capped = -f_t / k_t;
-                    cap_loss = 0.5 * k_t * (s.norm_squared() - capped.norm_squared());
-                    s = capped;
+                    s = -f_t / k_t;
                 }
             } else {
                 f_t = Vector3::zeros();
             }
         }
-        if update {
-            *xi = s;
-        }
         forces.force_i += f_t;
         let nxf = n.cross(&f_t);
         forces.torque_i -= c_i * nxf;
         forces.torque_j -= c_j * nxf;
+        if update {
+            *xi = s;
+            // trapezoid balance of the spring over the step (module doc)
+            let xi1 = xi0 + v_tr * dt;
+            energy.stiffness_change += 0.5 * (k_prev - k_t) * xi0.dot(&xi1);
+            energy.sliding += 0.5 * k_t * (xi0 + s).dot(&(xi1 - s));
+        }
         energy.stored += 0.5 * k_t * xi.norm_squared();
-        energy.stiffness_change += 0.5 * (k_prev - k_t) * xi0.norm_squared();
-        energy.sliding += proj_loss + cap_loss;
     }
 
     if let (Some(mu_r), Some(m)) = (slots.rolling, rolling_history) {
@@ -153,19 +155,22 @@ pub fn evaluate(
         let m0 = *m;
         let mut torque = m0 + w_t * (dt * k_r);
         let mag = torque.norm();
+        let m_trial = torque;
         let m_max = f_n * r * mu_r;
-        let mut cap_loss = 0.0;
         if mag > m_max {
-            cap_loss = (mag * mag - m_max * m_max) / (2.0 * k_r);
             torque *= m_max / mag;
         }
         forces.torque_i -= torque;
         forces.torque_j += torque;
         if update {
             *m = torque;
-            energy.rolling += cap_loss;
-            let k_r_prev = k_prev * r * r;
+            // trapezoid balance: the couple's work ½(M₀ + M)·ω_rel dt (full ω_rel: the twist
+            // part, which the spring never sees, is a loss) minus the change of |M|²/(2k_r)
+            let sum = m0 + torque;
+            energy.rolling +=
+                sum.dot(&(m_trial - torque)) / (2.0 * k_r) + 0.5 * sum.dot(&n) * w.dot(&n) * dt;
             if m0 != Vector3::zeros() {
+                let k_r_prev = k_prev * r * r;
                 energy.stiffness_change += 0.5 * m0.norm_squared() * (1.0 / k_r_prev - 1.0 / k_r);
             }
         }
@@ -271,9 +276,8 @@ mod tests {
         }
         assert!((f.force_i.norm() / (0.5 * f_n) - 1.0).abs() < 1e-14);
         assert!((k_t * xi.norm() / (0.5 * f_n) - 1.0).abs() < 1e-14);
-        // cap loss this step: ½k(|ξ_trial|² − |ξ_capped|²)
-        let trial = xi.norm() + v * dt;
-        let want = 0.5 * k_t * (trial * trial - xi.norm_squared());
+        // steady sliding on the cap: the step dissipates the friction work μ|F_n| v dt
+        let want = 0.5 * f_n * v * dt;
         assert!(
             (en.sliding / want - 1.0).abs() < 1e-9,
             "{} vs {want}",

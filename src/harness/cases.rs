@@ -20,6 +20,7 @@
 pub mod aggregate;
 pub mod command;
 pub mod headon;
+pub mod lig_pair;
 pub mod pulloff;
 pub mod springs;
 pub mod tn;
@@ -58,6 +59,8 @@ pub enum Kind {
     TnHeadon,
     /// Two aggregates colliding ([`aggregate`]).
     Aggregate,
+    /// Free two-monomer collisions with the LIGGGHTS family ([`lig_pair`]).
+    LigPair,
 }
 
 impl Kind {
@@ -68,6 +71,7 @@ impl Kind {
             Kind::Springs => "springs",
             Kind::TnHeadon => "tn_headon",
             Kind::Aggregate => "aggregate",
+            Kind::LigPair => "lig_pair",
         }
     }
 }
@@ -119,6 +123,7 @@ pub struct CaseSpec {
     pub springs: Option<springs::SpringsSpec>,
     pub tn_headon: Option<tn::TnSpec>,
     pub aggregate: Option<aggregate::AggregateSpec>,
+    pub lig_pair: Option<lig_pair::LigPairSpec>,
 }
 
 /// A loaded case.
@@ -380,6 +385,7 @@ impl Case {
             ("springs", s.springs.is_some()),
             ("tn_headon", s.tn_headon.is_some()),
             ("aggregate", s.aggregate.is_some()),
+            ("lig_pair", s.lig_pair.is_some()),
         ];
         for (t, present) in tables {
             if present != (t == s.kind.table()) {
@@ -428,6 +434,7 @@ impl Case {
             Kind::Springs => springs::validate(self),
             Kind::TnHeadon => tn::validate(self),
             Kind::Aggregate => aggregate::validate(self),
+            Kind::LigPair => lig_pair::validate(self),
         }
     }
 
@@ -461,6 +468,7 @@ impl Case {
             Kind::Springs => springs::TOLERANCES.to_vec(),
             Kind::TnHeadon => tn::TOLERANCES.to_vec(),
             Kind::Aggregate => aggregate::TOLERANCES.to_vec(),
+            Kind::LigPair => lig_pair::TOLERANCES.to_vec(),
         }
     }
 
@@ -497,6 +505,7 @@ impl Case {
             Kind::Springs => springs::runs(self),
             Kind::TnHeadon => tn::runs(self),
             Kind::Aggregate => aggregate::runs(self),
+            Kind::LigPair => lig_pair::runs(self),
         }
     }
 
@@ -695,6 +704,7 @@ pub fn check_case(case: &Case, opts: CheckOptions) -> Result<Vec<Check>> {
             Kind::Springs => springs::engine_checks(&ctx)?,
             Kind::TnHeadon => tn::engine_checks(&ctx)?,
             Kind::Aggregate => aggregate::engine_checks(&ctx)?,
+            Kind::LigPair => lig_pair::engine_checks(&ctx)?,
         });
     }
     if opts.live {
