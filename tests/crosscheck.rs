@@ -27,6 +27,7 @@ const CASES: &[&str] = &[
     "jkr_pulloff",
     "lammps_springs",
     "lig_pair",
+    "lig_pulloff",
     "tn_headon",
 ];
 
@@ -99,6 +100,11 @@ fn recorded_lammps_springs() {
 #[test]
 fn recorded_lig_pair() {
     recorded("lig_pair");
+}
+
+#[test]
+fn recorded_lig_pulloff() {
+    recorded("lig_pulloff");
 }
 
 #[test]
@@ -182,6 +188,11 @@ fn live_lammps_springs() {
 #[test]
 fn live_lig_pair() {
     live("lig_pair");
+}
+
+#[test]
+fn live_lig_pulloff() {
+    live("lig_pulloff");
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! `kind = "pulloff"`: quasi-static pull-off of two monomers under prescribed motion (both
 //! bodies `motion = {...}`, LAMMPS `fix move linear`), starting in contact; the largest tension
 //! is the pull-off force, compared engine against LAMMPS and both against F_c = 3πγR
-//! (physics.md §2).
+//! (physics.md §2). With LIGGGHTS and hertz + sjkr/sjkr2 (a force of δ alone: no hysteresis, so
+//! the approach samples the same curve as the retraction, and LIGGGHTS pairs must start
+//! separated) the pair is pushed together instead, and the closed form is sjkr's (SPEC §3).
 //!
 //! ```toml
 //! [pulloff]
@@ -44,11 +46,15 @@ pub(super) fn validate(case: &Case) -> Result<()> {
             .bodies
             .iter()
             .any(|b| b.monomers.len() != 1 || !b.prescribed)
+        || (matches!(
+            sc.model.normal,
+            crate::contact::Normal::Hertz(crate::contact::HertzNormal { cohesion: Some(_) })
+        ) && sc.bodies[0].radius != sc.bodies[1].radius)
     {
         return Err(case.err(
             "pulloff.scene",
             format!("{}: not two prescribed single-monomer bodies", s.scene),
-            "two bodies of one monomer each, both with motion = { velocity = [...] }",
+            "two bodies of one monomer each, both with motion = { velocity = [...] } (equal radii with sjkr: its closed form)",
         ));
     }
     Ok(())
@@ -66,6 +72,43 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
     }])
 }
 
+/// The closed-form pull-off force (N) of the scene's normal law, and its label: JKR 3πγR
+/// (physics.md §2); hertz + sjkr (equal radii r0): the maximum of `kπ(r0δ − δ²/4) − A_h δ^{3/2}`
+/// (A_h = (4/3)E*√R), at `√δ* = (sqrt(9A_h²/4 + 2π²k²r0) − 3A_h/2)/(πk)` (dF/dδ = 0 is a
+/// quadratic in √δ); hertz + sjkr2: `(16/3)π³R²k³/E*²` (docs/liggghts-family/SPEC.md §3).
+fn closed_form(scene: &crate::scene::Scene, r: f64) -> (f64, &'static str) {
+    use crate::contact::hertz::{Cohesion, CohesionKind};
+    use crate::contact::{HertzNormal, Normal};
+    let m = scene.material;
+    let e_star = crate::material::PairProperties::same(&m).effective_modulus;
+    match scene.model.normal {
+        Normal::Hertz(HertzNormal {
+            cohesion:
+                Some(Cohesion {
+                    kind,
+                    energy_density: k,
+                }),
+        }) => match kind {
+            CohesionKind::Sjkr => {
+                let r0 = scene.bodies[0].radius;
+                let a_h = 4.0 / 3.0 * e_star * r.sqrt();
+                let s =
+                    ((2.25 * a_h * a_h + 2.0 * PI * PI * k * k * r0).sqrt() - 1.5 * a_h) / (PI * k);
+                let d = s * s;
+                (
+                    k * PI * (r0 * d - 0.25 * d * d) - a_h * d * s,
+                    "closed form max(kA - F_hertz) (sjkr)",
+                )
+            }
+            CohesionKind::Sjkr2 => (
+                16.0 / 3.0 * PI.powi(3) * r * r * k.powi(3) / (e_star * e_star),
+                "closed form (16/3)π³R²k³/E*² (sjkr2)",
+            ),
+        },
+        _ => (3.0 * PI * m.surface_energy * r, "closed form 3πγR"),
+    }
+}
+
 pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     let case = ctx.case;
     let run = &runs(case)?[0];
@@ -73,10 +116,9 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     let rec_out = case.recorded(run)?.out;
     let (eng, rec) = (eng_out.observables()?, rec_out.observables()?);
     let label = ctx.recorded_label();
-    let m = run.scene.material;
     let r = run.scene.bodies[0].radius * run.scene.bodies[1].radius
         / (run.scene.bodies[0].radius + run.scene.bodies[1].radius);
-    let fc = 3.0 * PI * m.surface_energy * r;
+    let (fc, closed_label) = closed_form(&run.scene, r);
     let (e, l) = (
         eng.max_tensile_force.unwrap_or(f64::NAN),
         rec.max_tensile_force.unwrap_or(f64::NAN),
@@ -112,7 +154,7 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             "max tension (pull-off force) [N]",
             e,
             fc,
-            "closed form 3πγR",
+            closed_label,
             case.tol("closed_form")?,
         ),
         Check::number(
@@ -120,7 +162,7 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             format!("{code} max tension (pull-off force) [N]"),
             l,
             fc,
-            "closed form 3πγR",
+            closed_label,
             case.tol("closed_form")?,
         ),
     ])
