@@ -181,8 +181,20 @@ fn every_error_class_has_a_clear_message() {
             &["`model.rolling`", "epsd2", "`hertz` or `thornton_ning`"],
         ),
         (
+            "cdt_with_thornton_ning.toml",
+            &[
+                "`model.rolling`",
+                "`cdt` needs normal = `hertz`",
+                "zero torque",
+            ],
+        ),
+        (
             "history_with_sds.toml",
-            &["`model.rolling`", "history", "rolling `epsd2` or none"],
+            &[
+                "`model.rolling`",
+                "history",
+                "rolling `epsd2`, `cdt` or none",
+            ],
         ),
     ];
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad_scenes");

@@ -14,6 +14,9 @@
 //!   `M = M_old + k_r dt ω_rel,t`, scaled to `μ_r|F_n|R` when longer; torque `−M` on i, `+M` on j.
 //!   M is stored as a space-fixed vector (never projected nor rotated: the source's behaviour).
 //!
+//! - rolling (`cdt`, Hertz normal only): `M = μ_r k_n δ R ω_rel/|ω_rel|` minus its normal part,
+//!   no history, all of its work dissipated (`rolling` += `M·ω_rel dt`).
+//!
 //! `|F_n|` is LIGGGHTS' `sidata.Fn` ([`ContactKinematics::cap_normal_force`]): the Hertz force
 //! (without sjkr cohesion, `tangential_reduce off`), or the full Thornton–Ning force.
 //!
@@ -45,6 +48,8 @@ pub struct LiggghtsSlots {
     pub sliding: Option<f64>,
     /// `rolling_friction epsd2`: rolling friction coefficient μ_r.
     pub rolling: Option<f64>,
+    /// `rolling_friction cdt`: rolling friction coefficient μ_r.
+    pub cdt: Option<f64>,
 }
 
 impl LiggghtsSlots {
@@ -59,12 +64,16 @@ impl LiggghtsSlots {
                 Some(Rolling::Epsd2 { friction }) => Some(friction),
                 _ => None,
             },
+            cdt: match model.rolling {
+                Some(Rolling::Cdt { friction }) => Some(friction),
+                _ => None,
+            },
         }
     }
 
     /// True when no LIGGGHTS-family slot is enabled.
     pub fn is_empty(&self) -> bool {
-        self.sliding.is_none() && self.rolling.is_none()
+        self.sliding.is_none() && self.rolling.is_none() && self.cdt.is_none()
     }
 }
 
@@ -180,6 +189,23 @@ pub fn evaluate(
             0.0
         };
     }
+
+    if let Some(mu_r) = slots.cdt {
+        // cdt (rolling_model_cdt.h:135-166): M = μ_r k_n δ R ω_rel/|ω_rel|, normal part removed
+        // afterwards; k_n δ the Hertz elastic force (4/3)E* sqrt(Rδ) δ; zero for ω_rel = 0
+        let w = kin.omega_i - kin.omega_j;
+        let wmag = w.norm();
+        if wmag > 0.0 {
+            let r = props.reduced_radius;
+            let k_n = 4.0 / 3.0 * props.effective_modulus * (r * kin.overlap).sqrt();
+            let mut torque = w * (mu_r * k_n * kin.overlap * r / wmag);
+            torque -= torque.dot(&n) * n;
+            forces.torque_i -= torque;
+            forces.torque_j += torque;
+            // all dissipated: the couple's power −M·ω_rel
+            energy.rolling += torque.dot(&w) * dt;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -240,6 +266,7 @@ mod tests {
         let slots = LiggghtsSlots {
             sliding: Some(0.5),
             rolling: None,
+            cdt: None,
         };
         let f_n = 6.42095e-7;
         let mut xi = Vector3::zeros();
@@ -301,6 +328,7 @@ mod tests {
         let slots = LiggghtsSlots {
             sliding: None,
             rolling: Some(0.1),
+            cdt: None,
         };
         let f_n = 6.42095e-7;
         let k = kin(
@@ -372,6 +400,7 @@ mod tests {
         let slots = LiggghtsSlots {
             sliding: Some(0.5),
             rolling: Some(0.1),
+            cdt: None,
         };
         let mut xi = Vector3::new(0.0, 1e-10, 0.0);
         let mut m = Vector3::new(0.0, 0.0, 1e-15);
@@ -394,5 +423,49 @@ mod tests {
         );
         assert_eq!(xi, Vector3::new(0.0, 1e-10, 0.0));
         assert_eq!(m, Vector3::new(0.0, 0.0, 1e-15));
+    }
+
+    /// SPEC §5.2/§9 (c): cdt gives μ_r k_n δ R (k_n = (4/3)E* sqrt(Rδ)) along ω̂_rel with the
+    /// normal part removed after normalising (|M| = 0.8 of it for the axis (0.6, 0, 0.8) and
+    /// n = x), zero for ω_rel = 0, and dissipates M·ω_rel dt.
+    #[test]
+    fn cdt_torque_against_closed_form() {
+        let p = props();
+        let (delta, dt, w) = (1e-9, 1e-12, 1e4);
+        let slots = LiggghtsSlots {
+            sliding: None,
+            rolling: None,
+            cdt: Some(0.1),
+        };
+        let e_star = 54e9 / (2.0 * (1.0 - 0.17f64 * 0.17));
+        let r_red: f64 = 0.3e-6;
+        let full = 0.1 * 4.0 / 3.0 * e_star * (r_red * delta).sqrt() * delta * r_red;
+        // SPEC §9 (c): 1.9262844941e-14 N m and 0.8 of it, 1.5410275952e-14
+        assert!((full / 1.9262844941e-14 - 1.0).abs() < 1e-6);
+        let axis = Vector3::new(0.6, 0.0, 0.8);
+        let k = kin(&p, delta, Vector3::zeros(), axis * w, 1.0, dt);
+        let mut f = ContactForces::default();
+        let mut en = ContactEnergy::default();
+        evaluate(&slots, &p, &k, None, None, &mut f, &mut en);
+        let want = Vector3::new(0.0, 0.0, 0.8 * full);
+        assert!(
+            (-f.torque_i - want).norm() < 1e-12 * full,
+            "{:?}",
+            f.torque_i
+        );
+        assert_eq!(f.torque_j, -f.torque_i);
+        assert!((en.rolling / (0.8 * full * 0.8 * w * dt) - 1.0).abs() < 1e-12);
+        let k0 = kin(&p, delta, Vector3::zeros(), Vector3::zeros(), 1.0, dt);
+        let mut f0 = ContactForces::default();
+        evaluate(
+            &slots,
+            &p,
+            &k0,
+            None,
+            None,
+            &mut f0,
+            &mut ContactEnergy::default(),
+        );
+        assert_eq!(f0.torque_i, Vector3::zeros());
     }
 }

@@ -92,6 +92,12 @@ pub enum Rolling {
         /// Rolling friction coefficient μ_r (`coefficientRollingFriction`, dimensionless).
         friction: f64,
     },
+    /// LIGGGHTS `rolling_friction cdt` (3.8.0): constant directional torque
+    /// `μ_r k_n δ R ω̂_rel` without its normal part (SPEC §5.2; [`liggghts`]); Hertz normal only.
+    Cdt {
+        /// Rolling friction coefficient μ_r (`coefficientRollingFriction`, dimensionless).
+        friction: f64,
+    },
 }
 
 /// Twisting slot.
@@ -224,7 +230,7 @@ impl ContactModel {
             Some(Rolling::Wada { modifier }) if !pos(modifier) => {
                 return Err(("rolling", format!("modifier = {modifier} must be > 0")))
             }
-            Some(Rolling::Epsd2 { friction }) if !nonneg(friction) => {
+            Some(Rolling::Epsd2 { friction } | Rolling::Cdt { friction }) if !nonneg(friction) => {
                 return Err(("rolling", format!("friction = {friction} must be >= 0")));
             }
             Some(Rolling::Sds {
@@ -265,15 +271,28 @@ impl ContactModel {
     /// `sidata.Fn` they were specified with (hertz, thornton_ning).
     fn validate_liggghts_family(&self) -> Result<(), (&'static str, String)> {
         let lig_s = matches!(self.sliding, Some(Sliding::History { .. }));
-        let lig_r = matches!(self.rolling, Some(Rolling::Epsd2 { .. }));
+        let lig_r = matches!(
+            self.rolling,
+            Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. })
+        );
         if !(lig_s || lig_r) {
             return Ok(());
         }
         let (slot, name) = if lig_s {
             ("sliding", "sliding `history`")
+        } else if matches!(self.rolling, Some(Rolling::Cdt { .. })) {
+            ("rolling", "rolling `cdt`")
         } else {
             ("rolling", "rolling `epsd2`")
         };
+        if matches!(self.rolling, Some(Rolling::Cdt { .. }))
+            && !matches!(self.normal, Normal::Hertz(_))
+        {
+            return Err((
+                "rolling",
+                "rolling `cdt` needs normal = `hertz`: its torque is mu_r k_n delta R with Hertz's k_n (LIGGGHTS' thornton_ning sets no k_n: zero torque)".into(),
+            ));
+        }
         if matches!(self.normal, Normal::Jkr(_)) {
             return Err((
                 slot,
@@ -289,7 +308,9 @@ impl ContactModel {
         if self.rolling.is_some() && !lig_r {
             return Err((
                 "rolling",
-                format!("{name} (LIGGGHTS family) combines only with rolling `epsd2` or none"),
+                format!(
+                    "{name} (LIGGGHTS family) combines only with rolling `epsd2`, `cdt` or none"
+                ),
             ));
         }
         if self.twisting.is_some() {

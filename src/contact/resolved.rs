@@ -323,15 +323,20 @@ impl ResolvedModel {
             two_pi * (mass / (7.0 * k_s)).sqrt()
         });
         let r = p.props.reduced_radius;
-        let rolling = model.rolling.map(|ro| {
-            let k_r = match ro {
-                Rolling::Wada { .. } => p.wada.rolling_stiffness,
-                Rolling::Sds { stiffness, .. } => stiffness,
-                // epsd2: torque stiffness k_t R², i.e. k_t in the k_r R² form used here
-                Rolling::Epsd2 { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
-            };
-            two_pi * (inertia / (2.0 * k_r * r * r)).sqrt()
-        });
+        // (cdt has no spring: no rolling period)
+        let rolling = model
+            .rolling
+            .filter(|ro| !matches!(ro, Rolling::Cdt { .. }))
+            .map(|ro| {
+                let k_r = match ro {
+                    Rolling::Wada { .. } => p.wada.rolling_stiffness,
+                    Rolling::Sds { stiffness, .. } => stiffness,
+                    // epsd2: torque stiffness k_t R², i.e. k_t in the k_r R² form used here
+                    Rolling::Epsd2 { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
+                    Rolling::Cdt { .. } => unreachable!("filtered above"),
+                };
+                two_pi * (inertia / (2.0 * k_r * r * r)).sqrt()
+            });
         let twisting = model.twisting.map(|t| {
             let k_t = match t {
                 Twisting::Wada { .. } => p.wada.twisting_stiffness,

@@ -182,6 +182,7 @@ impl Run {
             Code::Liggghts => {
                 let mut o = LiggghtsDeckOptions::named(&self.name);
                 o.print_every = Some(self.print_every);
+                o.torques = self.torques;
                 Ok(write_liggghts_deck(&self.scene, &o)?)
             }
         }

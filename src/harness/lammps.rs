@@ -123,11 +123,11 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "kind = \"mindlin\" or no sliding slot",
         ));
     }
-    if let Some(Rolling::Epsd2 { .. }) = m.rolling {
+    if let Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. }) = m.rolling {
         return Err(unsupported(
             scene,
             "model.rolling",
-            "`epsd2` is LIGGGHTS' rolling model (capped torque spring): no LAMMPS equivalent (write the LIGGGHTS deck)",
+            "`epsd2`/`cdt` are LIGGGHTS' rolling models (capped torque spring / constant directional torque): no LAMMPS equivalent (write the LIGGGHTS deck)",
             "kind = \"sds\" or no rolling slot",
         ));
     }

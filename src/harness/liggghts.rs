@@ -54,6 +54,9 @@ pub struct LiggghtsDeckOptions {
     pub print_every: Option<u64>,
     /// Write `model thornton_ning` with these parameters instead of the scene's normal slot.
     pub thornton_ning: Option<ThorntonNingDeckParams>,
+    /// Also print the torque on atom 1 (`tx1 ty1 tz1`, N m, after the other columns) for decks
+    /// of two or more atoms.
+    pub torques: bool,
 }
 
 impl LiggghtsDeckOptions {
@@ -63,6 +66,7 @@ impl LiggghtsDeckOptions {
             name: name.to_string(),
             print_every: None,
             thornton_ning: None,
+            torques: false,
         }
     }
 }
@@ -93,6 +97,7 @@ fn rolling_kind(r: &Rolling) -> &'static str {
         Rolling::Wada { .. } => "wada",
         Rolling::Sds { .. } => "sds",
         Rolling::Epsd2 { .. } => "epsd2",
+        Rolling::Cdt { .. } => "cdt",
     }
 }
 
@@ -130,7 +135,7 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
         }
     }
     match m.rolling {
-        None | Some(Rolling::Epsd2 { .. }) => {}
+        None | Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. }) => {}
         Some(other) => {
             return Err(unsupported(
                 scene,
@@ -139,7 +144,7 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
                     "`{}` has no LIGGGHTS 3.8 equivalent (its rolling models are epsd/epsd2/epsd3/cdt: no xi_crit law, no user rolling stiffness)",
                     rolling_kind(&other)
                 ),
-                "kind = \"epsd2\" or no rolling slot",
+                "kind = \"epsd2\" or \"cdt\", or no rolling slot",
             ))
         }
     }
@@ -284,7 +289,12 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let name = &opts.name;
     let (data_file, output_file, scene_name) =
         (&plan.data_file, &plan.output_file, &plan.scene_name);
-    let columns = &plan.columns;
+    let torques = opts.torques && n_atoms >= 2;
+    let mut columns = plan.columns.clone();
+    if torques {
+        columns.extend(["tx1", "ty1", "tz1"].map(String::from));
+    }
+    let columns = &columns;
     let per_type = |x: f64| vec![num(x); nt].join(" ");
     let per_pair = |x: f64| format!("{nt} {}", vec![num(x); nt * nt].join(" "));
 
@@ -446,6 +456,18 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         );
         style += " rolling_friction epsd2";
     }
+    if let Some(Rolling::Cdt { friction }) = m.rolling {
+        let _ = writeln!(
+            w,
+            "# cdt: rolling torque mu_r k_n delta R along the relative spin (R reduced radius)"
+        );
+        let _ = writeln!(
+            w,
+            "fix             m8 all property/global coefficientRollingFriction peratomtypepair {}",
+            per_pair(friction)
+        );
+        style += " rolling_friction cdt";
+    }
     let _ = writeln!(w, "pair_style      {style}");
     let _ = writeln!(w, "pair_coeff      * *");
     let _ = writeln!(w, "timestep        {}   # s, the scene's dt", num(dt));
@@ -453,13 +475,23 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     deck::write_body_groups(w, scene, "", "");
     let _ = writeln!(w);
     let rsum = plan.two_atom_radius_sum;
-    let (defs, names) = deck::column_variables(nt, n_atoms, rsum);
+    let (defs, mut names) = deck::column_variables(nt, n_atoms, rsum);
     let _ = writeln!(
         w,
         "# output: {output_file} (format: dustmd src/harness/deck.rs); $(...) prints %.20g"
     );
     for d in &defs {
         let _ = writeln!(w, "{d}");
+    }
+    if torques {
+        for d in ["x", "y", "z"] {
+            let _ = writeln!(
+                w,
+                "compute         tq{d} all property/atom tq{d}   # torque, N m"
+            );
+            let _ = writeln!(w, "variable        t{d}1 equal c_tq{d}[1]");
+            names.push(format!("t{d}1"));
+        }
     }
     let mut row = "${stp} $(v_t)".to_string();
     for n in &names {
@@ -480,7 +512,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         steps,
         print_every,
         dt,
-        columns: plan.columns.clone(),
+        columns: columns.clone(),
         dump_file: None,
     })
 }

@@ -224,7 +224,7 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "rolling")? {
         let p = "model.rolling";
-        model.rolling = match c.kind(p, t, &["none", "wada", "sds", "epsd2"])? {
+        model.rolling = match c.kind(p, t, &["none", "wada", "sds", "epsd2", "cdt"])? {
             "none" => {
                 c.known(p, t, &["kind"])?;
                 None
@@ -239,6 +239,15 @@ fn parse_model(
                 c.known(p, t, &["kind", "friction"])?;
                 let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
                 Some(Rolling::Epsd2 {
+                    friction: c
+                        .f64_in(p, t, "friction", non_negative, valid)?
+                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
+                })
+            }
+            "cdt" => {
+                c.known(p, t, &["kind", "friction"])?;
+                let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
+                Some(Rolling::Cdt {
                     friction: c
                         .f64_in(p, t, "friction", non_negative, valid)?
                         .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,

@@ -1,8 +1,8 @@
 //! `kind = "lig_pair"`: free two-monomer collisions with the LIGGGHTS family (hertz + sjkr,
 //! thornton_ning, `tangential history`, `rolling_friction epsd2`; docs/liggghts-family/SPEC.md)
 //! against LIGGGHTS 3.8 at the same dt: head-on and oblique impacts with spin, every printed row
-//! of the trace (centre-of-mass positions and velocities, the force on atom 1, the overlap and
-//! normal force) and the restitution `e = |v_rel,out|/|v_rel,in|` from the last row.
+//! of the trace (centre-of-mass positions and velocities, the force and torque on atom 1, the
+//! overlap and normal force) and the restitution `e = |v_rel,out|/|v_rel,in|` from the last row.
 //!
 //! ```toml
 //! [[lig_pair.run]]
@@ -83,7 +83,7 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
                 scene,
                 code: case.code(),
                 print_every: steps.div_ceil(r.rows).max(1),
-                torques: false,
+                torques: true,
                 final_dump: false,
             })
         })
