@@ -11,7 +11,7 @@
 //!   results of adaptive procedures (bisections, 1-ulp spreads).
 //!
 //! Kinds (their tables and checks are documented in the submodules): [`pulloff`], [`headon`],
-//! [`springs`], [`tn`] (Thornton–Ning), [`aggregate`].
+//! [`springs`], [`tn`] (Thornton–Ning), [`aggregate`], [`lig_pair`] (LIGGGHTS family).
 //!
 //! Three things can be done with a case: compare the engine with the recorded outputs (and the
 //! closed forms) — no external code needed; re-run the reference code and compare it with its
