@@ -26,6 +26,8 @@ const CASES: &[&str] = &[
     "jkr_headon_undamped",
     "jkr_pulloff",
     "lammps_springs",
+    "lig_pair",
+    "lig_pulloff",
     "tn_headon",
 ];
 
@@ -93,6 +95,16 @@ fn recorded_jkr_pulloff() {
 #[test]
 fn recorded_lammps_springs() {
     recorded("lammps_springs");
+}
+
+#[test]
+fn recorded_lig_pair() {
+    recorded("lig_pair");
+}
+
+#[test]
+fn recorded_lig_pulloff() {
+    recorded("lig_pulloff");
 }
 
 #[test]
@@ -171,6 +183,16 @@ fn live_jkr_pulloff() {
 #[test]
 fn live_lammps_springs() {
     live("lammps_springs");
+}
+
+#[test]
+fn live_lig_pair() {
+    live("lig_pair");
+}
+
+#[test]
+fn live_lig_pulloff() {
+    live("lig_pulloff");
 }
 
 #[test]

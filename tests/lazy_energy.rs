@@ -106,3 +106,38 @@ fn lazy_stored_energies_of_the_lammps_family_keep_their_bits() {
     assert!(effect_configs()[9].0.contains("twisting (marshall)"));
     check(9, true);
 }
+
+/// The LIGGGHTS-family springs (hertz + sjkr + history + epsd2, oblique spinning pair of the
+/// `lig_pair` case, sliding and rolling at their caps): the sparse reader gets the every-step
+/// reader's bits at its reads.
+#[test]
+fn liggghts_family_springs_are_summed_lazily_with_the_same_bits() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("reference_inputs/cases/lig_pair/oblique_sjkr.toml");
+    let scene = dustmd::scene::Scene::from_file(&path).unwrap();
+    let make = || {
+        Simulation::new(
+            scene.build_system(),
+            RunOptions {
+                dt: scene.time_step(),
+                skin: Some(scene.skin()),
+                backend: Backend::Serial,
+                kernel: KernelChoice::Specialized,
+            },
+        )
+        .unwrap()
+    };
+    let (mut every, mut sparse) = (make(), make());
+    let mut springs_seen = false;
+    for step in 1..=6000u64 {
+        every.step().unwrap();
+        sparse.step().unwrap();
+        let e = every.energy();
+        if step % 37 == 0 {
+            assert_eq!(bits(&e), bits(&sparse.energy()), "step {step}");
+            springs_seen |= e.stored_springs != 0.0;
+        }
+    }
+    assert!(springs_seen, "the case must load its springs");
+    common::assert_same_particles(&every, &sparse, "lig_pair oblique_sjkr");
+}
