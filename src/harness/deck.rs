@@ -275,6 +275,20 @@ pub fn write_run(w: &mut String, plan: &DeckPlan, thermo_style: &str, row: &str,
     );
 }
 
+/// The torque on atom 1 as three more output columns `tx1 ty1 tz1` (N m), the same lines in
+/// both codes' decks (`compute property/atom tqx` …).
+pub fn write_torque_columns(w: &mut String, names: &mut Vec<String>) {
+    use std::fmt::Write as _;
+    for d in ["x", "y", "z"] {
+        let _ = writeln!(
+            w,
+            "compute         tq{d} all property/atom tq{d}   # torque, N m"
+        );
+        let _ = writeln!(w, "variable        t{d}1 equal c_tq{d}[1]");
+        names.push(format!("t{d}1"));
+    }
+}
+
 /// A deck name becomes file names: letters, digits, `_`, `-`, `.` only.
 pub fn check_name(name: &str) -> Result<()> {
     let ok = !name.is_empty()

@@ -383,14 +383,7 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         let _ = writeln!(w, "{d}");
     }
     if torques {
-        for d in ["x", "y", "z"] {
-            let _ = writeln!(
-                w,
-                "compute         tq{d} all property/atom tq{d}   # torque, N m"
-            );
-            let _ = writeln!(w, "variable        t{d}1 equal c_tq{d}[1]");
-            names.push(format!("t{d}1"));
-        }
+        deck::write_torque_columns(w, &mut names);
     }
     let row = row_format(&names);
     let title = format!("# {} lammps: {}", deck::OUTPUT_FORMAT, columns.join(" "));

@@ -484,14 +484,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         let _ = writeln!(w, "{d}");
     }
     if torques {
-        for d in ["x", "y", "z"] {
-            let _ = writeln!(
-                w,
-                "compute         tq{d} all property/atom tq{d}   # torque, N m"
-            );
-            let _ = writeln!(w, "variable        t{d}1 equal c_tq{d}[1]");
-            names.push(format!("t{d}1"));
-        }
+        deck::write_torque_columns(w, &mut names);
     }
     let mut row = "${stp} $(v_t)".to_string();
     for n in &names {
