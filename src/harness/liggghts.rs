@@ -444,29 +444,27 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
             CohesionKind::Sjkr2 => " cohesion sjkr2",
         };
     }
-    if let Some(Rolling::Epsd2 { friction }) = m.rolling {
-        let _ = writeln!(
-            w,
-            "# epsd2: rolling torque spring k_t R^2 capped at mu_r |Fn| R (R reduced radius)"
-        );
+    let rolling = match m.rolling {
+        Some(Rolling::Epsd2 { friction }) => Some((
+            "epsd2",
+            friction,
+            "rolling torque spring k_t R^2 capped at mu_r |Fn| R (R reduced radius)",
+        )),
+        Some(Rolling::Cdt { friction }) => Some((
+            "cdt",
+            friction,
+            "rolling torque mu_r k_n delta R along the relative spin (R reduced radius)",
+        )),
+        _ => None,
+    };
+    if let Some((name, friction, what)) = rolling {
+        let _ = writeln!(w, "# {name}: {what}");
         let _ = writeln!(
             w,
             "fix             m8 all property/global coefficientRollingFriction peratomtypepair {}",
             per_pair(friction)
         );
-        style += " rolling_friction epsd2";
-    }
-    if let Some(Rolling::Cdt { friction }) = m.rolling {
-        let _ = writeln!(
-            w,
-            "# cdt: rolling torque mu_r k_n delta R along the relative spin (R reduced radius)"
-        );
-        let _ = writeln!(
-            w,
-            "fix             m8 all property/global coefficientRollingFriction peratomtypepair {}",
-            per_pair(friction)
-        );
-        style += " rolling_friction cdt";
+        style += &format!(" rolling_friction {name}");
     }
     let _ = writeln!(w, "pair_style      {style}");
     let _ = writeln!(w, "pair_coeff      * *");
