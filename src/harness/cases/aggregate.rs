@@ -432,6 +432,15 @@ fn engine_sample(ctx: &Ctx, run: &Run, v: f64) -> Result<Sample> {
     Ok(analyse(&run.scene, &eng.sim.system.particles, v))
 }
 
+/// e_v of the two bodies as a code computes it itself: |V_1 − V_2|/v from the centre-of-mass
+/// velocity columns of the last output row (LAMMPS: `vcm(group)` of each body's group, the
+/// engine: its own body sums), not from dustmd's analysis of a dump. For a bounce of the intact
+/// bodies (the fragments are the bodies) this is the fragment e_v.
+pub fn group_e_v(out: &crate::harness::parse::DeckOutput, v: f64) -> Result<f64> {
+    let o = out.observables()?;
+    Ok(o.v_out.map_or(f64::NAN, |d| d / v))
+}
+
 /// `recorded/ulp_spread.toml`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -566,8 +575,10 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     let mut checks = vec![];
     for (run, &v) in runs(case)?.iter().zip(&spec(case).speeds) {
         let sp = spread_at(case, &rec_spread, v)?;
-        let eng = engine_sample(ctx, run, v)?;
-        let lmp = lammps_sample(case, run, &case.recorded(run)?, v)?;
+        let engine = ctx.engine(run)?;
+        let eng = analyse(&run.scene, &engine.sim.system.particles, v);
+        let recorded = case.recorded(run)?;
+        let lmp = lammps_sample(case, run, &recorded, v)?;
         checks.extend(sample_checks(
             case,
             "",
@@ -577,6 +588,30 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             &sp,
             (factor(case, "e"), factor(case, "e_v")),
         ));
+        // the reference side computed by the reference code itself: its vcm columns
+        let intact = |x: &Sample| {
+            let n = spec(case).generator.monomers;
+            x.outcome == "bounce" && x.fragments.len() == 2 && {
+                let mut f = [x.fragments[0], x.fragments[1]];
+                let mut b = n;
+                f.sort_unstable();
+                b.sort_unstable();
+                f == b
+            }
+        };
+        if intact(&eng) && intact(&lmp) {
+            checks.push(Check::number(
+                &case.name,
+                format!(
+                    "e_v from each code's own body centre-of-mass velocities (vcm of the two groups), v = {} m/s",
+                    num(v)
+                ),
+                group_e_v(&engine.out, v)?,
+                group_e_v(&recorded.out, v)?,
+                recorded_label(case.code()),
+                factor(case, "e_v") * sp.spread_e_v,
+            ));
+        }
     }
     Ok(checks)
 }
