@@ -1,6 +1,6 @@
 //! Probe for issue 10 items 1-2 (the lane kernel): the JKR root (one Halley step then Newton,
 //! from the warm start), force, potential, contact radius and damping force of a block of
-//! contacts, three ways: dustmd's scalar per-contact code (`jkr::newton_t`, copied), the same
+//! contacts, three ways: dustmd's scalar per-contact code (`jkr::newton_t`, called), the same
 //! operations written lane-wise over 4 contacts in plain code (blend instead of branch, for the
 //! compiler to vectorise), and the same with `std::arch` AVX2 intrinsics (run-time detected).
 //! The lane versions run exactly two iterations (Halley, then Newton) and hand a block to the
@@ -17,50 +17,14 @@
     clippy::too_many_arguments,
     clippy::neg_cmp_op_on_partial_ord
 )]
+use dustmd::contact::jkr::{newton_t, U_BREAK as UC};
 use std::time::Instant;
-const UC: f64 = 0.550_321_208_149_104_3;
 const SIX_UC2: f64 = 6.0 * UC * UC;
 const FOUR_UC: f64 = 4.0 * UC;
 const TWELVE_UC: f64 = 12.0 * UC;
 const TWELVE_UC2: f64 = 12.0 * UC * UC;
 const TWENTYFOUR_UC: f64 = 24.0 * UC;
 const TOL: f64 = 1e-14;
-
-#[inline(always)]
-fn newton_t(g: f64, t0: f64) -> f64 {
-    let mut t = t0;
-    let mut first = true;
-    for _ in 0..64 {
-        let h = t * t * ((t + FOUR_UC) * t + SIX_UC2) - g;
-        let dh = ((4.0 * t + TWELVE_UC) * t + TWELVE_UC2) * t;
-        let d2h = (12.0 * t + TWENTYFOUR_UC) * t + TWELVE_UC2;
-        let dh2 = dh * dh;
-        let hd2 = h * d2h;
-        let halley = first && hd2.abs() <= 0.5 * dh2;
-        first = false;
-        let step = if halley {
-            2.0 * h * dh / (2.0 * dh2 - hd2)
-        } else {
-            h / dh
-        };
-        let next = t - step;
-        if next <= 0.0 {
-            t *= 0.5;
-            continue;
-        }
-        let done = if halley {
-            let us = (UC + t) * step.abs();
-            36.0 * us * us * us <= TOL * dh2
-        } else {
-            d2h * step * step <= 2.0 * TOL * (UC + next) * dh
-        };
-        t = next;
-        if done {
-            break;
-        }
-    }
-    t
-}
 
 struct P {
     crit: f64,

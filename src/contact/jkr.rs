@@ -347,9 +347,10 @@ fn upper_bound_t(g: f64) -> f64 {
 /// step is enough up to moves of ≈ 1e-3. Halley is used only where `|h h''| ≤ h'²/2`: its step is
 /// then within 2/3…2 of Newton's, with the same sign, so the safety argument of Newton on a
 /// convex increasing h carries over; a cold start (from the upper bound) is usually outside that
-/// basin and runs Newton.
+/// basin and runs Newton. Public so that the lane-kernel probe (`benches/probes/lane_jkr.rs`)
+/// checks its bits against this function, not a copy.
 #[inline(always)]
-fn newton_t(g: f64, t0: f64) -> f64 {
+pub fn newton_t(g: f64, t0: f64) -> f64 {
     const UC: f64 = U_BREAK;
     const SIX_UC2: f64 = 6.0 * UC * UC;
     const FOUR_UC: f64 = 4.0 * UC;

@@ -69,6 +69,20 @@ impl Ctx<'_> {
         }
     }
 
+    /// A required number in the valid range: missing or out of range is an error naming the
+    /// key and `valid`.
+    pub(crate) fn f64_req(
+        &self,
+        prefix: &str,
+        t: &Table,
+        key: &str,
+        ok: impl Fn(f64) -> bool,
+        valid: &str,
+    ) -> Result<f64> {
+        self.f64_in(prefix, t, key, ok, valid)?
+            .ok_or_else(|| self.value_err(&join(prefix, key), "missing", valid))
+    }
+
     pub(crate) fn str_opt<'t>(
         &self,
         prefix: &str,

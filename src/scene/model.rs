@@ -177,9 +177,7 @@ fn parse_model(
             }
             _ => {
                 c.known(p, t, &["kind", "coefficient"])?;
-                let coefficient = c
-                    .f64_in(p, t, "coefficient", non_negative, ">= 0 kg/s")?
-                    .ok_or_else(|| c.value_err(&join(p, "coefficient"), "missing", ">= 0 kg/s"))?;
+                let coefficient = c.f64_req(p, t, "coefficient", non_negative, ">= 0 kg/s")?;
                 Damping::Constant { coefficient }
             }
         };
@@ -201,9 +199,7 @@ fn parse_model(
                 c.known(p, t, &["kind", "friction"])?;
                 let valid = ">= 0 (LIGGGHTS coefficientFriction mu)";
                 Some(Sliding::History {
-                    friction: c
-                        .f64_in(p, t, "friction", non_negative, valid)?
-                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
+                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
                 })
             }
             _ => {
@@ -213,11 +209,7 @@ fn parse_model(
                     damping_ratio: c
                         .f64_in(p, t, "damping_ratio", non_negative, ">= 0")?
                         .unwrap_or(0.0),
-                    friction: c
-                        .f64_in(p, t, "friction", non_negative, ">= 0")?
-                        .ok_or_else(|| {
-                            c.value_err(&join(p, "friction"), "missing", ">= 0 (mu_s)")
-                        })?,
+                    friction: c.f64_req(p, t, "friction", non_negative, ">= 0 (mu_s)")?,
                 })
             }
         };
@@ -239,25 +231,20 @@ fn parse_model(
                 c.known(p, t, &["kind", "friction"])?;
                 let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
                 Some(Rolling::Epsd2 {
-                    friction: c
-                        .f64_in(p, t, "friction", non_negative, valid)?
-                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
+                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
                 })
             }
             "cdt" => {
                 c.known(p, t, &["kind", "friction"])?;
                 let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
                 Some(Rolling::Cdt {
-                    friction: c
-                        .f64_in(p, t, "friction", non_negative, valid)?
-                        .ok_or_else(|| c.value_err(&join(p, "friction"), "missing", valid))?,
+                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
                 })
             }
             _ => {
                 c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
                 let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
-                    c.f64_in(p, t, key, ok, valid)?
-                        .ok_or_else(|| c.value_err(&join(p, key), "missing", valid))
+                    c.f64_req(p, t, key, ok, valid)
                 };
                 Some(Rolling::Sds {
                     stiffness: req("stiffness", "> 0 N/m", positive)?,
@@ -302,8 +289,7 @@ fn parse_model(
             _ => {
                 c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
                 let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
-                    c.f64_in(p, t, key, ok, valid)?
-                        .ok_or_else(|| c.value_err(&join(p, key), "missing", valid))
+                    c.f64_req(p, t, key, ok, valid)
                 };
                 Some(Twisting::Sds {
                     stiffness: req("stiffness", "> 0 N m/rad", positive)?,
