@@ -31,7 +31,7 @@ pub mod rng;
 pub use measure::{measure as measure_positions, Structure, INNER_FRACTION};
 pub use rng::SeededRng;
 
-use crate::contact::Jkr;
+use crate::contact::{ContactModel, Jkr, ResolvedModel};
 use crate::material::{Material, PairProperties};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::path::PathBuf;
@@ -146,6 +146,30 @@ impl Geometry {
             radius: material.radius,
             contact_distance: 2.0 * material.radius - jkr.equilibrium_overlap,
         }
+    }
+
+    /// Contacts at the force-free overlap of a contact model's normal law for monomers of
+    /// `material` ([`ResolvedModel::equilibrium_overlap`]: JKR δ0, the same bits as
+    /// [`Geometry::equilibrium`]; Hertz + sjkr δ_eq). Refused when the law has no force-free
+    /// contact (Hertz without cohesion, Thornton–Ning).
+    pub fn at_rest(material: &Material, model: &ContactModel) -> Result<Self, AggregateError> {
+        let resolved = ResolvedModel::single(*material, *model);
+        let overlap = resolved.equilibrium_overlap(0).ok_or_else(|| {
+            AggregateError::param(
+                "model.normal",
+                format!(
+                    "`{}` has no force-free resting contact to build an aggregate on",
+                    model.normal.kind()
+                ),
+                "an adhesive law: jkr, or hertz with cohesion = \"sjkr\" | \"sjkr2\"",
+            )
+        })?;
+        let g = Geometry {
+            radius: material.radius,
+            contact_distance: 2.0 * material.radius - overlap,
+        };
+        g.validate()?;
+        Ok(g)
     }
 
     /// The overlap of a new contact, `2r − d` (m).

@@ -583,3 +583,47 @@ fn generate_command_writes_the_file_and_reports_json() {
     assert_eq!(r.status.code(), Some(2));
     let _ = Path::new(o);
 }
+
+/// Aggregates of a contact model start at its force-free overlap: JKR gives the bits of
+/// `Geometry::equilibrium`, Hertz + sjkr the root of its force balance (checked here against the
+/// net force of the engine's own contact law at the generated distance: zero to round-off), and a
+/// law without a force-free contact is refused.
+#[test]
+fn aggregates_start_at_the_normal_laws_force_free_overlap() {
+    use dustmd::contact::{
+        hertz::Cohesion, hertz::CohesionKind, ContactModel, Detach, HertzNormal, Normal,
+    };
+    let m = Material::SILICA;
+    let jkr = dustmd::preset::lammps_silica().model();
+    assert_eq!(
+        Geometry::at_rest(&m, &jkr).unwrap(),
+        Geometry::equilibrium(&m),
+        "JKR: same bits as Geometry::equilibrium"
+    );
+    let mut sjkr = ContactModel::jkr(Detach::Force);
+    let k = 2.86422e8;
+    sjkr.normal = Normal::Hertz(HertzNormal {
+        cohesion: Some(Cohesion {
+            kind: CohesionKind::Sjkr,
+            energy_density: k,
+        }),
+    });
+    let g = Geometry::at_rest(&m, &sjkr).unwrap();
+    let d = g.overlap();
+    // physics.md / SPEC §3, written out here: F = (4/3)E* sqrt(R) d^1.5 - k pi (r d - d^2/4)
+    let p = dustmd::material::PairProperties::same(&m);
+    let hertz = 4.0 / 3.0 * p.effective_modulus * p.reduced_radius.sqrt() * d.powf(1.5);
+    let coh = k * std::f64::consts::PI * (m.radius * d - d * d / 4.0);
+    assert!(
+        (hertz - coh).abs() <= 1e-12 * hertz,
+        "net force {} N at {d} m",
+        hertz - coh
+    );
+    assert!(d > 5e-10 && d < 1e-9, "{d}"); // SPEC §3: 0.707 nm at this k
+    let plain = ContactModel {
+        normal: Normal::Hertz(HertzNormal { cohesion: None }),
+        ..sjkr
+    };
+    let e = Geometry::at_rest(&m, &plain).unwrap_err().to_string();
+    assert!(e.contains("model.normal") && e.contains("hertz"), "{e}");
+}

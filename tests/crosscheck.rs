@@ -22,6 +22,8 @@ use std::time::Instant;
 
 const CASES: &[&str] = &[
     "agg_lammps",
+    "agg_lammps_damped",
+    "agg_liggghts",
     "jkr_headon_damped",
     "jkr_headon_undamped",
     "jkr_pulloff",
@@ -75,6 +77,16 @@ fn recorded(name: &str) {
 #[test]
 fn recorded_agg_lammps() {
     recorded("agg_lammps");
+}
+
+#[test]
+fn recorded_agg_lammps_damped() {
+    recorded("agg_lammps_damped");
+}
+
+#[test]
+fn recorded_agg_liggghts() {
+    recorded("agg_liggghts");
 }
 
 #[test]
@@ -163,6 +175,16 @@ fn live(name: &str) {
 #[test]
 fn live_agg_lammps() {
     live("agg_lammps");
+}
+
+#[test]
+fn live_agg_lammps_damped() {
+    live("agg_lammps_damped");
+}
+
+#[test]
+fn live_agg_liggghts() {
+    live("agg_liggghts");
 }
 
 #[test]

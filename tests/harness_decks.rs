@@ -258,7 +258,7 @@ fn liggghts_refuses_what_it_cannot_express_naming_the_slot() {
         ),
         (
             scene_text(hertz, "").replace("0.6001e-6, 0, 0]]\n[run]", "0.5999e-6, 0, 0]]\n[run]"),
-            None,
+            Some(tn),
             "start in contact",
         ),
         (
@@ -429,4 +429,33 @@ fn liggghts_family_slots_are_mapped_or_refused_naming_the_slot() {
     ] {
         assert!(d.input.contains(line), "missing `{line}` in:\n{}", d.input);
     }
+}
+
+/// hertz (+ sjkr) depends on the overlap alone, so a LIGGGHTS deck may start in contact (the
+/// aggregates of `agg_liggghts` do); `final_dump` writes the final state in the LAMMPS deck's
+/// columns with one whole-line C format (this build has no `format float`).
+#[test]
+fn liggghts_hertz_deck_may_start_in_contact_and_dumps_the_final_state() {
+    let hertz =
+        "normal = { kind = \"hertz\", cohesion = \"sjkr\", cohesion_energy_density = 2.86e8 }";
+    let text =
+        scene_text(hertz, "").replace("0.6001e-6, 0, 0]]\n[run]", "0.5999e-6, 0, 0]]\n[run]");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("touching.toml");
+    std::fs::write(&p, text).unwrap();
+    let sc = Scene::from_file(&p).unwrap();
+    let mut o = LiggghtsDeckOptions::named("x");
+    o.final_dump = true;
+    let d = write_liggghts_deck(&sc, &o).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(d.dump_file.as_deref(), Some("x.dump"));
+    let line = d
+        .input
+        .lines()
+        .find(|l| l.starts_with("write_dump"))
+        .expect("a write_dump line");
+    assert!(
+        line.contains(dustmd::harness::lammps::FINAL_DUMP_COLUMNS)
+            && line.contains(&format!("\"%d %d{}\"", " %.17g".repeat(9))),
+        "{line}"
+    );
 }

@@ -113,6 +113,11 @@ impl NormalModel for JkrNormal {
         pair.pull_off_force
     }
 
+    /// δ0 = a0²/(3R).
+    fn equilibrium_overlap(&self, pair: &Jkr) -> Option<f64> {
+        Some(pair.equilibrium_overlap)
+    }
+
     /// The solver's previous root u gives the previous contact radius a0 u² exactly.
     #[inline(always)]
     fn previous_contact_radius(&self, pair: &Jkr, u_prev: f64) -> Option<f64> {

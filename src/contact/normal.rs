@@ -169,6 +169,12 @@ pub trait NormalModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     fn energy_unit(&self, _pair: &Self::Pair) -> Option<(&'static str, f64)> {
         None
     }
+    /// Overlap δ_eq > 0 (m) at which a resting contact carries no force, if the law has one
+    /// (adhesive laws): where aggregate generators place their contacts. `None`: no force-free
+    /// contact (Hertz without cohesion), or one that depends on the loading path (Thornton–Ning).
+    fn equilibrium_overlap(&self, _pair: &Self::Pair) -> Option<f64> {
+        None
+    }
 }
 
 /// Something run with the law of a resolved model and its per-pair constants (pair-type table,

@@ -137,6 +137,16 @@ impl NormalVisitor for NormalOf<'_, NormalQuery> {
     }
 }
 
+/// The force-free overlap of one pair type.
+struct EquilibriumOverlap(usize);
+
+impl NormalVisitor for EquilibriumOverlap {
+    type Output = Option<f64>;
+    fn visit<N: NormalModel>(self, model: &N, pairs: &[N::Pair]) -> Option<f64> {
+        model.equilibrium_overlap(&pairs[self.0])
+    }
+}
+
 /// The overlap scale of one pair type.
 struct OverlapScale<'a> {
     k: usize,
@@ -270,6 +280,12 @@ impl ResolvedModel {
     /// Pull-off force of pair type `k` entering the LAMMPS critical force (N).
     pub fn pull_off_force(&self, k: usize) -> f64 {
         self.normal_query(k, NormalQuery::PullOffForce)
+    }
+
+    /// Overlap (m) at which a resting contact of pair type `k` carries no force
+    /// ([`NormalModel::equilibrium_overlap`]); `None` when the law has none.
+    pub fn equilibrium_overlap(&self, k: usize) -> Option<f64> {
+        self.normal.visit(EquilibriumOverlap(k))
     }
 
     /// Overlap scale (m) a collision step of pair type `k` should resolve, and its symbol

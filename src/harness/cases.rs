@@ -146,7 +146,7 @@ pub struct Run {
     pub print_every: u64,
     /// Print the torque on atom 1 (LAMMPS).
     pub torques: bool,
-    /// Write the final state of every atom (LAMMPS).
+    /// Write the final state of every atom.
     pub final_dump: bool,
 }
 
@@ -183,6 +183,7 @@ impl Run {
                 let mut o = LiggghtsDeckOptions::named(&self.name);
                 o.print_every = Some(self.print_every);
                 o.torques = self.torques;
+                o.final_dump = self.final_dump;
                 Ok(write_liggghts_deck(&self.scene, &o)?)
             }
         }

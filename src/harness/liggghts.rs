@@ -19,6 +19,7 @@
 
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
+use super::lammps::FINAL_DUMP_COLUMNS;
 use super::units;
 use crate::contact::hertz::CohesionKind;
 use crate::contact::{Damping, HertzNormal, Normal, Rolling, Sliding, TnNormal};
@@ -57,6 +58,9 @@ pub struct LiggghtsDeckOptions {
     /// Also print the torque on atom 1 (`tx1 ty1 tz1`, N m, after the other columns) for decks
     /// of two or more atoms.
     pub torques: bool,
+    /// Write the final state of every atom to `<name>.dump` (`write_dump … custom`, columns
+    /// [`FINAL_DUMP_COLUMNS`], 17 significant digits, sorted by id), as the LAMMPS deck does.
+    pub final_dump: bool,
 }
 
 impl LiggghtsDeckOptions {
@@ -67,6 +71,7 @@ impl LiggghtsDeckOptions {
             print_every: None,
             thornton_ning: None,
             torques: false,
+            final_dump: false,
         }
     }
 }
@@ -228,7 +233,11 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
             }
         }
     }
-    // start separated: LIGGGHTS gives an initially overlapped pair a wrong force
+    // thornton_ning starts separated: its incremental law gives an initially overlapped pair a
+    // wrong force (hertz + sjkr depends on the overlap alone and may start in contact)
+    if tn.is_none() {
+        return Ok(());
+    }
     let sys = scene.build_system();
     let p = &sys.particles;
     let mut nl = NeighborList::new(1e-3 * sys.min_radius());
@@ -241,10 +250,10 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
                 scene,
                 "bodies",
                 format!(
-                    "particles {i} and {j} start in contact (gap {} m); LIGGGHTS 3.8 gives an initially overlapped pair a wrong force",
+                    "particles {i} and {j} start in contact (gap {} m); LIGGGHTS 3.8 thornton_ning gives an initially overlapped pair a wrong force (its law is incremental from first touch)",
                     num(d - p.radius[i] - p.radius[j])
                 ),
-                "all pairs separated at t = 0 (positive surface gap)",
+                "all pairs separated at t = 0 (positive surface gap) with thornton_ning; hertz (+ sjkr) may start in contact",
             ));
         }
     }
@@ -491,6 +500,15 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     let title = format!("# {} liggghts: {}", deck::OUTPUT_FORMAT, columns.join(" "));
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
     deck::write_run(w, &plan, "custom step atoms ke", &row, "# end steps=${stp}");
+    let dump_file = opts.final_dump.then(|| format!("{name}.dump"));
+    if let Some(dump) = &dump_file {
+        // no `format float` in this build: one C format for the whole line (id, type, 9 floats)
+        let _ = writeln!(
+            w,
+            "write_dump      all custom {dump} {FINAL_DUMP_COLUMNS} modify sort id format \"%d %d{}\"   # final state: m, m/s, rad/s",
+            " %.17g".repeat(9)
+        );
+    }
 
     Ok(deck::Deck {
         code: super::run::Code::Liggghts,
@@ -504,6 +522,6 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         print_every,
         dt,
         columns: columns.clone(),
-        dump_file: None,
+        dump_file,
     })
 }

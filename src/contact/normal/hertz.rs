@@ -185,6 +185,41 @@ impl NormalModel for HertzNormal {
     fn reference_radius(&self, pair: &HertzPair, props: &PairProperties) -> f64 {
         pair.hertz.contact_radius(1e-3 * props.reduced_radius)
     }
+
+    /// With cohesion: where the Hertz repulsion balances the cohesion ([`HertzPair::equilibrium_overlap`]).
+    fn equilibrium_overlap(&self, pair: &HertzPair) -> Option<f64> {
+        pair.equilibrium_overlap()
+    }
+}
+
+impl HertzPair {
+    /// The overlap δ_eq (m) where `(4/3)E*√R δ^(3/2) = k A(δ)` (Hertz balances the cohesion;
+    /// stable: the net force rises through zero there), `None` without cohesion. The cohesion
+    /// wins at small δ (A ∝ δ against δ^(3/2)), Hertz at large δ; the root is bracketed in
+    /// (0, r_i + r_j) and bisected to the last bit. For equal radii it is the root of a
+    /// quadratic in √δ, `√δ_eq = 2πkr / (A_h + sqrt(A_h² + π²k²r))` (sjkr, A_h = (4/3)E*√R),
+    /// and `√δ_eq = 4πRk/A_h` (sjkr2): see the tests.
+    pub fn equilibrium_overlap(&self) -> Option<f64> {
+        let c = self.cohesion?;
+        let net = |d: f64| self.hertz.force(d, self.hertz.contact_radius(d)) + c.force(d);
+        let (mut lo, mut hi) = (0.0_f64, c.radius_i.min(c.radius_j));
+        if net(hi) <= 0.0 {
+            return None;
+        }
+        // lo: attractive (or zero at 0), hi: repulsive; halve until the interval is one ulp
+        loop {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if net(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(if -net(lo) < net(hi) { lo } else { hi })
+    }
 }
 
 /// Per-pair constants of the `hertz` law: Hertz, and the cohesion if any.
@@ -287,6 +322,49 @@ impl Hertz {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn pair(kind: CohesionKind, k: f64, r: f64) -> HertzPair {
+        HertzPair {
+            hertz: Hertz::new(r / 2.0, 2.78035e10),
+            cohesion: Some(Sjkr {
+                kind,
+                energy_density: k,
+                radius_i: r,
+                radius_j: r,
+            }),
+        }
+    }
+
+    #[test]
+    fn equilibrium_overlap_solves_the_quadratic_in_root_delta() {
+        // equal radii r, R = r/2, A_h = (4/3)E*sqrt(R), k = 2.864e8 Pa (pull-off match of silica)
+        let (r, e, k) = (0.6e-6_f64, 2.78035e10, 2.864e8);
+        let ah = 4.0 / 3.0 * e * (r / 2.0).sqrt();
+        let s = 2.0 * PI * k * r / (ah + (ah * ah + PI * PI * k * k * r).sqrt());
+        let d = pair(CohesionKind::Sjkr, k, r)
+            .equilibrium_overlap()
+            .unwrap();
+        assert!((d - s * s).abs() <= 1e-12 * s * s, "{d} vs {}", s * s);
+        let s2 = 4.0 * PI * (r / 2.0) * k / ah;
+        let d2 = pair(CohesionKind::Sjkr2, k, r)
+            .equilibrium_overlap()
+            .unwrap();
+        assert!(
+            (d2 - s2 * s2).abs() <= 1e-12 * s2 * s2,
+            "{d2} vs {}",
+            s2 * s2
+        );
+        // the net force changes sign there
+        let p = pair(CohesionKind::Sjkr, k, r);
+        let net =
+            |x: f64| p.hertz.force(x, p.hertz.contact_radius(x)) + p.cohesion.unwrap().force(x);
+        assert!(net(0.999 * d) < 0.0 && net(1.001 * d) > 0.0);
+        let plain = HertzPair {
+            hertz: p.hertz,
+            cohesion: None,
+        };
+        assert_eq!(plain.equilibrium_overlap(), None);
+    }
 
     #[test]
     fn force_is_gradient_of_potential() {

@@ -43,6 +43,7 @@
 
 use super::{recorded_label, speed_name, version_check, Case, Ctx, RefOutput, Run, Writer};
 use crate::aggregate::{self, Geometry, Kind as GenKind, Packing, Size, Spec as GenSpec};
+use crate::contact::ContactModel;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::system::Particles;
 use crate::fragments::{self, Outcome, OutcomeThresholds};
@@ -123,8 +124,9 @@ pub(super) fn validate(case: &Case) -> Result<()> {
     Ok(())
 }
 
-/// Material of the case's scene, read without the data file (which `refs update` writes).
-fn material(case: &Case) -> Result<Material> {
+/// Material and contact model of the case's scene, read without the data file (which
+/// `refs update` writes).
+fn material(case: &Case) -> Result<(Material, ContactModel)> {
     let path = case.dir.join(&spec(case).scene);
     let text = std::fs::read_to_string(&path).map_err(|e| HarnessError::io(&path, e))?;
     let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
@@ -133,7 +135,7 @@ fn material(case: &Case) -> Result<Material> {
             message: e.to_string(),
         })
     })?;
-    Ok(crate::scene::material_and_model_of(&doc, &path)?.0)
+    Ok(crate::scene::material_and_model_of(&doc, &path)?)
 }
 
 /// The data file of the two aggregates: (file name, text). Aggregate 0 (type 1) centred at the
@@ -141,8 +143,15 @@ fn material(case: &Case) -> Result<Material> {
 pub fn data_file(case: &Case) -> Result<(String, String)> {
     let s = spec(case);
     let g = &s.generator;
-    let m = material(case)?;
-    let geometry = Geometry::equilibrium(&m);
+    let (m, model) = material(case)?;
+    // contacts at the normal law's force-free overlap (JKR δ0, Hertz + sjkr δ_eq)
+    let geometry = Geometry::at_rest(&m, &model).map_err(|e| {
+        case.err(
+            "aggregate.scene",
+            e.to_string(),
+            "a scene whose normal law has a force-free resting contact",
+        )
+    })?;
     let mut aggs = vec![];
     for k in 0..2 {
         let mut a = aggregate::generate(&GenSpec {
@@ -569,6 +578,49 @@ fn sample_checks(
     c
 }
 
+/// Mean and standard error of the mean of the largest fragment's share of the monomers.
+fn largest_share(samples: &[&Sample], n: usize) -> (f64, f64) {
+    let x: Vec<f64> = samples
+        .iter()
+        .map(|s| s.fragments.first().copied().unwrap_or(0) as f64 / n as f64)
+        .collect();
+    let k = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / k;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
+    (mean, (var / k).sqrt())
+}
+
+/// At a speed where 1-ulp copies change the outcome or the fragment sizes (chaos), a single
+/// value cannot be compared: compare the distributions instead. The largest fragment's share
+/// N_1/N averaged over the run and its copies, the engine's (this run and its recorded copies)
+/// against the reference code's (its recorded run and copies); tolerance 3 standard errors of
+/// the difference of the two means (so two codes sampling one distribution pass, a shifted
+/// distribution fails).
+fn chaotic_check(case: &Case, v: f64, engine: &Sample, sp: &SpreadAtSpeed) -> Check {
+    let n = spec(case).generator.monomers.iter().sum::<usize>();
+    let eng: Vec<&Sample> = std::iter::once(engine)
+        .chain(sp.engine.iter().skip(1))
+        .collect();
+    let refs: Vec<&Sample> = sp.reference.iter().collect();
+    let (me, se) = largest_share(&eng, n);
+    let (mr, sr) = largest_share(&refs, n);
+    let tol = 3.0 * (se * se + sr * sr).sqrt() / mr.abs();
+    Check::number(
+        &case.name,
+        format!(
+            "chaotic at v = {} m/s (1-ulp copies change the fragments): largest fragment / N, mean of {} runs (engine ± {:.3}, reference ± {:.3} standard error)",
+            num(v),
+            eng.len(),
+            se,
+            sr
+        ),
+        me,
+        mr,
+        recorded_label(case.code()),
+        tol,
+    )
+}
+
 pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     let case = ctx.case;
     let rec_spread = recorded_spread(case)?;
@@ -588,6 +640,9 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             &sp,
             (factor(case, "e"), factor(case, "e_v")),
         ));
+        if sp.outcome_sensitive {
+            checks.push(chaotic_check(case, v, &eng, &sp));
+        }
         // the reference side computed by the reference code itself: its vcm columns
         let intact = |x: &Sample| {
             let n = spec(case).generator.monomers;
@@ -726,4 +781,55 @@ pub(super) fn update(ctx: &Ctx, w: &mut Writer) -> Result<()> {
             .map_err(|e| HarnessError::option("ulp_spread", e.to_string(), "serialisable numbers"))?
     );
     w.write("recorded/ulp_spread.toml", &text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(largest: usize) -> Sample {
+        Sample {
+            outcome: "fragmentation_both".into(),
+            fragments: vec![largest, 400 - largest],
+            e: f64::NAN,
+            e_v: f64::NAN,
+        }
+    }
+
+    fn spread_of(engine: &[usize], reference: &[usize]) -> SpreadAtSpeed {
+        SpreadAtSpeed {
+            velocity: 5.0,
+            perturbations: vec![],
+            engine: engine.iter().map(|&k| sample(k)).collect(),
+            reference: reference.iter().map(|&k| sample(k)).collect(),
+            ulp_spread_e: 0.0,
+            ulp_spread_e_v: 0.0,
+            rounding_spread_e: 0.0,
+            rounding_spread_e_v: 0.0,
+            spread_e: 0.0,
+            spread_e_v: 0.0,
+            outcome_sensitive: true,
+        }
+    }
+
+    /// The chaotic check passes two samples of one distribution and fails a shifted one.
+    #[test]
+    fn chaotic_check_compares_distributions_not_values() {
+        let case = Case::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_inputs/cases/agg_lammps_damped"),
+        )
+        .unwrap();
+        let same = spread_of(
+            &[120, 90, 150, 110, 130, 100],
+            &[100, 140, 95, 125, 115, 135],
+        );
+        let c = chaotic_check(&case, 5.0, &sample(120), &same);
+        assert!(c.pass, "{c:?}");
+        let shifted = spread_of(
+            &[300, 290, 310, 305, 295, 300],
+            &[100, 140, 95, 125, 115, 135],
+        );
+        let c = chaotic_check(&case, 5.0, &sample(300), &shifted);
+        assert!(!c.pass, "{c:?}");
+    }
 }
