@@ -2,20 +2,22 @@
 //! 3.8.0+repack1-9+b2), `units si`, `atom_style granular`, `pair_style gran`, plus the data
 //! file of the scene's initial state (one atom type per body).
 //!
-//! Normal models: `hertz` (the scene's `hertz` slot, written with coefficientRestitution = 1,
-//! i.e. no damping: β = ln e/sqrt(ln²e + π²) = 0) and `thornton_ning` (LIGGGHTS'
-//! elastic–plastic adhesive model; the engine does not have it yet, so its parameters come in
-//! [`ThorntonNingDeckParams`] and replace the scene's normal slot). Every other slot (damping,
-//! sliding, rolling, twisting) is refused, naming the slot: LIGGGHTS' damping follows from a
-//! restitution coefficient, and its tangential models are not the engine's.
+//! Normal models: `hertz` (the scene's `hertz` slot, optionally with `cohesion sjkr`/`sjkr2`,
+//! written with coefficientRestitution = 1, i.e. no damping: β = ln e/sqrt(ln²e + π²) = 0) and
+//! `thornton_ning` (the scene's `thornton_ning` slot with `variant = "liggghts"`, or explicit
+//! [`ThorntonNingDeckParams`]). Tangential `history`, rolling_friction `epsd2` and `cdt` are
+//! the LIGGGHTS family slots of the scene (docs/liggghts-family/SPEC.md). Every other slot
+//! (damping, the Wada and LAMMPS tangential laws, twisting) is refused, naming the slot:
+//! LIGGGHTS' damping follows from a restitution coefficient, and it has no twisting model.
 //!
 //! Pitfalls of this build handled here (README, "Reference builds"): `hard_particles yes`
 //! (otherwise E > 1e9 Pa is refused in SI); `surfaceEnergy` is the work of adhesion w = 2γ;
 //! `coefficientYieldRatio` must lie in [0, 1] (its error message names the Poisson ratio);
 //! `coefficientRestitution` (0.05 < e ≤ 1) and `coefficientFriction` are required even when
-//! only the tangential model uses them; pairs must start separated (an initially overlapped
-//! pair gets a wrong force); `communicate single vel yes`; the `thornton_ning` yield stress must
-//! be positive (`Invalid yield stress` otherwise).
+//! only the tangential model uses them; `thornton_ning` pairs must start separated (an initially
+//! overlapped pair gets a wrong force; hertz + sjkr, a function of the overlap alone, may start in
+//! contact); `communicate single vel yes`; the `thornton_ning` yield stress must be positive
+//! (`Invalid yield stress` otherwise); no `format float` in `dump_modify` (one whole-line format).
 
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
