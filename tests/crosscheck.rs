@@ -30,6 +30,7 @@ const CASES: &[&str] = &[
     "lammps_springs",
     "lig_pair",
     "lig_pulloff",
+    "lig_pulloff_tn",
     "tn_headon",
 ];
 
@@ -117,6 +118,11 @@ fn recorded_lig_pair() {
 #[test]
 fn recorded_lig_pulloff() {
     recorded("lig_pulloff");
+}
+
+#[test]
+fn recorded_lig_pulloff_tn() {
+    recorded("lig_pulloff_tn");
 }
 
 #[test]
@@ -215,6 +221,11 @@ fn live_lig_pair() {
 #[test]
 fn live_lig_pulloff() {
     live("lig_pulloff");
+}
+
+#[test]
+fn live_lig_pulloff_tn() {
+    live("lig_pulloff_tn");
 }
 
 #[test]

@@ -459,3 +459,46 @@ fn liggghts_hertz_deck_may_start_in_contact_and_dumps_the_final_state() {
         "{line}"
     );
 }
+
+/// A load–unload cycle: `reverse_motion_at = n` runs n steps, redefines each prescribed body's
+/// `fix move` with the opposite velocity, and runs the rest (both writers).
+#[test]
+fn decks_reverse_the_prescribed_motion_after_n_steps() {
+    let text = "version = 1\n[model]\nnormal = { kind = \"thornton_ning\", variant = \"liggghts\", yield_ratio = 0.03 }\n\
+         [[bodies]]\nmonomers = [[0, 0, 0]]\nmotion = { velocity = [0, 0, 0] }\n\
+         [[bodies]]\nmonomers = [[1.2002e-6, 0, 0]]\nmotion = { velocity = [-0.01, 0, 0] }\n[run]\ndt = 1e-10\nsteps = 700\n";
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("cycle.toml");
+    std::fs::write(&p, text).unwrap();
+    let sc = Scene::from_file(&p).unwrap();
+    let mut lig = LiggghtsDeckOptions::named("x");
+    lig.reverse_motion_at = Some(300);
+    let mut sc_lmp = sc.clone();
+    sc_lmp.model.normal = dustmd::contact::Normal::Jkr(dustmd::contact::JkrNormal {
+        detach: dustmd::contact::Detach::Force,
+    });
+    let mut lmp = LammpsDeckOptions::named("x");
+    lmp.reverse_motion_at = Some(300);
+    for input in [
+        write_liggghts_deck(&sc, &lig).unwrap().input,
+        write_lammps_deck(&sc_lmp, &lmp).unwrap().input,
+    ] {
+        let runs: Vec<&str> = input.lines().filter(|l| l.starts_with("run ")).collect();
+        assert_eq!(runs.len(), 2, "{input}");
+        assert!(
+            runs[0].ends_with(" 300") && runs[1].ends_with(" 400"),
+            "{runs:?}"
+        );
+        let i = input
+            .find("unfix           move_b2")
+            .expect("unfix of the moving body");
+        assert!(
+            input[i..].contains("fix             move_b2 b2 move linear 0.01 0 0 units box"),
+            "{input}"
+        );
+        assert!(
+            input.contains("fix             move_b1 b1 move linear 0 0 0 units box   # reversed"),
+            "a body at rest stays at rest, written without -0: {input}"
+        );
+    }
+}

@@ -148,6 +148,8 @@ pub struct Run {
     pub torques: bool,
     /// Write the final state of every atom.
     pub final_dump: bool,
+    /// Reverse the prescribed bodies' velocities after this many steps (a load–unload cycle).
+    pub reverse_at: Option<u64>,
 }
 
 /// What a reference code wrote for a run.
@@ -177,6 +179,7 @@ impl Run {
                 o.print_every = Some(self.print_every);
                 o.torques = self.torques;
                 o.final_dump = self.final_dump;
+                o.reverse_motion_at = self.reverse_at;
                 Ok(write_lammps_deck(&self.scene, &o)?)
             }
             Code::Liggghts => {
@@ -184,6 +187,7 @@ impl Run {
                 o.print_every = Some(self.print_every);
                 o.torques = self.torques;
                 o.final_dump = self.final_dump;
+                o.reverse_motion_at = self.reverse_at;
                 Ok(write_liggghts_deck(&self.scene, &o)?)
             }
         }
@@ -219,12 +223,18 @@ impl Run {
     /// LAMMPS `fix vector` definition: tension = −f1·(x1 − x2)/|x1 − x2|, overlap = r1 + r2 −
     /// |x1 − x2|).
     pub fn engine(&self) -> Result<EngineRun> {
-        engine_trace(&self.scene, self.print_every, self.torques)
+        engine_trace(&self.scene, self.print_every, self.torques, self.reverse_at)
     }
 }
 
-/// See [`Run::engine`].
-pub fn engine_trace(scene: &Scene, print_every: u64, torques: bool) -> Result<EngineRun> {
+/// See [`Run::engine`]. `reverse_at`: the prescribed particles' velocities are negated after
+/// that many steps (as the decks' second `fix move`).
+pub fn engine_trace(
+    scene: &Scene,
+    print_every: u64,
+    torques: bool,
+    reverse_at: Option<u64>,
+) -> Result<EngineRun> {
     let dt = scene.time_step();
     let steps = deck::run_steps(scene, dt);
     let mut sim = Simulation::new(
@@ -289,7 +299,21 @@ pub fn engine_trace(scene: &Scene, print_every: u64, torques: bool) -> Result<En
             rows.push(row(sim));
         }
     });
-    sim.run_until(Stop::Steps(steps), &mut [&mut record])?;
+    match reverse_at {
+        Some(n) if n > 0 && n < steps => {
+            sim.run_until(Stop::Steps(n), &mut [&mut record])?;
+            let p = &mut sim.system.particles;
+            for k in 0..p.len() {
+                if p.prescribed[k] {
+                    p.velocity[k] = -p.velocity[k];
+                }
+            }
+            sim.run_until(Stop::Steps(steps), &mut [&mut record])?;
+        }
+        _ => {
+            sim.run_until(Stop::Steps(steps), &mut [&mut record])?;
+        }
+    }
     let mut end = BTreeMap::new();
     end.insert("steps".to_string(), steps as f64);
     if na == 2 {

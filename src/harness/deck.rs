@@ -15,6 +15,7 @@
 
 use super::error::{HarnessError, Result};
 use crate::scene::{Scene, Stop};
+use nalgebra::Vector3;
 
 /// Format tag of the first token after `#` in the output file title.
 pub const OUTPUT_FORMAT: &str = "dustmd v1";
@@ -257,13 +258,48 @@ pub fn write_body_groups(
 }
 
 /// The run and its trailer: thermo output, `run`, then the final row and the `# end` line
-/// appended to the output file (the contract above).
-pub fn write_run(w: &mut String, plan: &DeckPlan, thermo_style: &str, row: &str, end_line: &str) {
+/// appended to the output file (the contract above). With `reverse_at = Some(n)` (0 < n <
+/// steps) the prescribed bodies move with their velocity for n steps and with the opposite one
+/// for the rest (`run n`, each `fix move_b<K>` redefined with −v, `run steps − n`): a
+/// load–unload cycle (the engine does the same, [`crate::harness::cases::engine_trace`]).
+pub fn write_run(
+    w: &mut String,
+    plan: &DeckPlan,
+    scene: &Scene,
+    thermo_style: &str,
+    row: &str,
+    end_line: &str,
+    reverse_at: Option<u64>,
+) {
     use std::fmt::Write;
     let output_file = &plan.output_file;
     let _ = writeln!(w, "thermo          {}", (plan.steps / 10).max(1));
     let _ = writeln!(w, "thermo_style    {thermo_style}");
-    let _ = writeln!(w, "run             {}", plan.steps);
+    match reverse_at {
+        Some(n) if n > 0 && n < plan.steps => {
+            let _ = writeln!(w, "run             {n}");
+            for (b, body) in scene.bodies.iter().enumerate() {
+                if body.prescribed {
+                    // 0 − v, not −v: a zero component stays 0 (no `-0` in the deck)
+                    let v = Vector3::zeros() - body.velocity;
+                    let _ = writeln!(w, "unfix           move_b{}", b + 1);
+                    let _ = writeln!(
+                        w,
+                        "fix             move_b{} b{} move linear {} {} {} units box   # reversed after {n} steps, m/s",
+                        b + 1,
+                        b + 1,
+                        num(v.x),
+                        num(v.y),
+                        num(v.z)
+                    );
+                }
+            }
+            let _ = writeln!(w, "run             {}", plan.steps - n);
+        }
+        _ => {
+            let _ = writeln!(w, "run             {}", plan.steps);
+        }
+    }
     let _ = writeln!(w, "unfix           out");
     let _ = writeln!(
         w,

@@ -50,6 +50,8 @@ pub struct LammpsDeckOptions {
     /// text dump with columns [`crate::output::dump::LAMMPS_COLUMNS`], sorted by id, 17
     /// significant digits, with `ITEM: UNITS` and `ITEM: TIME` (what `dustmd analyse` reads).
     pub trajectory_every: Option<u64>,
+    /// Reverse the prescribed bodies' velocities after this many steps (load, then unload).
+    pub reverse_motion_at: Option<u64>,
 }
 
 /// Columns of the final dump (`final_dump`): SI units (m, m/s, rad/s).
@@ -64,6 +66,7 @@ impl LammpsDeckOptions {
             torques: false,
             final_dump: false,
             trajectory_every: None,
+            reverse_motion_at: None,
         }
     }
 }
@@ -411,7 +414,15 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     } else {
         "# end steps=$(step)"
     };
-    deck::write_run(w, &plan, "custom step time ke", &row, end);
+    deck::write_run(
+        w,
+        &plan,
+        scene,
+        "custom step time ke",
+        &row,
+        end,
+        opts.reverse_motion_at,
+    );
     if let Some(dump) = &dump_file {
         let _ = writeln!(
             w,

@@ -63,6 +63,8 @@ pub struct LiggghtsDeckOptions {
     /// Write the final state of every atom to `<name>.dump` (`write_dump … custom`, columns
     /// [`FINAL_DUMP_COLUMNS`], 17 significant digits, sorted by id), as the LAMMPS deck does.
     pub final_dump: bool,
+    /// Reverse the prescribed bodies' velocities after this many steps (load, then unload).
+    pub reverse_motion_at: Option<u64>,
 }
 
 impl LiggghtsDeckOptions {
@@ -74,6 +76,7 @@ impl LiggghtsDeckOptions {
             thornton_ning: None,
             torques: false,
             final_dump: false,
+            reverse_motion_at: None,
         }
     }
 }
@@ -501,7 +504,15 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     }
     let title = format!("# {} liggghts: {}", deck::OUTPUT_FORMAT, columns.join(" "));
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
-    deck::write_run(w, &plan, "custom step atoms ke", &row, "# end steps=${stp}");
+    deck::write_run(
+        w,
+        &plan,
+        scene,
+        "custom step atoms ke",
+        &row,
+        "# end steps=${stp}",
+        opts.reverse_motion_at,
+    );
     let dump_file = opts.final_dump.then(|| format!("{name}.dump"));
     if let Some(dump) = &dump_file {
         // no `format float` in this build: one C format for the whole line (id, type, 9 floats)

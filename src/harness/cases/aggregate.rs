@@ -302,6 +302,7 @@ fn run_of(case: &Case, name: String, scene: Scene) -> Run {
         print_every: steps.div_ceil(spec(case).rows).max(1),
         torques: false,
         final_dump: true,
+        reverse_at: None,
     }
 }
 

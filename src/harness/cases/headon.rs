@@ -221,6 +221,7 @@ fn run_at(case: &Case, base: &Scene, name: String, v: f64) -> Run {
         print_every: steps.div_ceil(s.rows).max(1),
         torques: false,
         final_dump: false,
+        reverse_at: None,
     }
 }
 

@@ -85,6 +85,7 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
                 print_every: steps.div_ceil(r.rows).max(1),
                 torques: true,
                 final_dump: false,
+                reverse_at: None,
             })
         })
         .collect()

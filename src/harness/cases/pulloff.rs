@@ -4,11 +4,14 @@
 //! (physics.md §2). With LIGGGHTS and hertz + sjkr/sjkr2 (a force of δ alone: no hysteresis, so
 //! the approach samples the same curve as the retraction, and LIGGGHTS pairs must start
 //! separated) the pair is pushed together instead, and the closed form is sjkr's (SPEC §3).
+//! With LIGGGHTS `thornton_ning` (hysteretic: the pull-off is on unloading) the pair is pushed
+//! together from a gap, past yield, and pulled apart again (`reverse_after`).
 //!
 //! ```toml
 //! [pulloff]
 //! scene = "scene.toml"   # two prescribed monomers in contact, pulled apart
 //! print_every = 500      # output row interval (steps)
+//! reverse_after = 3200   # optional: reverse the prescribed velocities after this many steps
 //! ```
 //! Tolerances: `max_tension` (engine vs code), `closed_form` (engine and code vs 3πγR),
 //! `reproduce` (live code vs recording).
@@ -26,6 +29,10 @@ use std::f64::consts::PI;
 pub struct PulloffSpec {
     pub scene: String,
     pub print_every: u64,
+    /// Reverse the prescribed motion after this many steps: push together (load), then pull
+    /// apart (unload); for a law with hysteresis (Thornton–Ning) the pull-off is on unloading.
+    #[serde(default)]
+    pub reverse_after: Option<u64>,
 }
 
 /// Quantities with a tolerance.
@@ -69,13 +76,15 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
         print_every: s.print_every,
         torques: false,
         final_dump: false,
+        reverse_at: s.reverse_after,
     }])
 }
 
 /// The closed-form pull-off force (N) of the scene's normal law, and its label: JKR 3πγR
 /// (physics.md §2); hertz + sjkr (equal radii r0): the maximum of `kπ(r0δ − δ²/4) − A_h δ^{3/2}`
 /// (A_h = (4/3)E*√R), at `√δ* = (sqrt(9A_h²/4 + 2π²k²r0) − 3A_h/2)/(πk)` (dF/dδ = 0 is a
-/// quadratic in √δ); hertz + sjkr2: `(16/3)π³R²k³/E*²` (docs/liggghts-family/SPEC.md §3).
+/// quadratic in √δ); hertz + sjkr2: `(16/3)π³R²k³/E*²` (docs/liggghts-family/SPEC.md §3);
+/// LIGGGHTS Thornton–Ning on unloading: `1.5πwR_p` with R_p = R (see the arm).
 fn closed_form(scene: &crate::scene::Scene, r: f64) -> (f64, &'static str) {
     use crate::contact::hertz::{Cohesion, CohesionKind};
     use crate::contact::{HertzNormal, Normal};
@@ -105,6 +114,18 @@ fn closed_form(scene: &crate::scene::Scene, r: f64) -> (f64, &'static str) {
                 "closed form (16/3)π³R²k³/E*² (sjkr2)",
             ),
         },
+        // LIGGGHTS thornton_ning unloads along the JKR curve of R_p with F_c,p = 1.5πwR_p,
+        // R_p = R F_L,max/(F_max + sqrt(4F_c F_L,max)) and F_L = F + 2F_c + 2sqrt(F_c(F + F_c))
+        // (normal_model_thornton_ning.h): F_max + 2sqrt(F_c F_L,max) = F_L,max, so R_p = R and
+        // the pull-off on unloading is 1.5πwR = 3πγR (w = 2γ) once the unloading curve's minimum lies at
+        // positive overlap (after a plastic loading: the case loads past yield)
+        Normal::ThorntonNing(crate::contact::TnNormal {
+            variant: crate::contact::TnVariant::Liggghts,
+            ..
+        }) => (
+            1.5 * PI * (2.0 * m.surface_energy) * r,
+            "closed form 1.5πwR_p = 3πγR (LIGGGHTS: R_p = R)",
+        ),
         _ => (3.0 * PI * m.surface_energy * r, "closed form 3πγR"),
     }
 }

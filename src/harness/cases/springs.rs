@@ -128,6 +128,7 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
                 print_every: m.print_every,
                 torques: true,
                 final_dump: false,
+                reverse_at: None,
             })
         })
         .collect()

@@ -130,6 +130,7 @@ pub(super) fn runs(case: &Case) -> Result<Vec<Run>> {
                 print_every: steps.div_ceil(s.rows).max(1),
                 torques: false,
                 final_dump: false,
+                reverse_at: None,
             }
         })
         .collect())
