@@ -2,6 +2,7 @@
 
 use crate::contact::{
     ContactModel, Damping, Detach, JkrNormal, Normal, Rolling, Sliding, TwistShear, Twisting,
+    ViscoelasticDamping,
 };
 use crate::material::{Material, PairProperties};
 
@@ -57,9 +58,9 @@ fn seizinger_model(material: &Material) -> ContactModel {
         normal: Normal::Jkr(JkrNormal {
             detach: Detach::Displacement,
         }),
-        damping: Damping::Viscoelastic {
+        damping: Damping::Viscoelastic(ViscoelasticDamping {
             eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, material.poisson_ratio),
-        },
+        }),
         sliding: Some(Sliding::Wada { modifier: 2.5 }),
         rolling: Some(Rolling::Wada { modifier: 8.0 }),
         twisting: Some(Twisting::Wada {
@@ -110,7 +111,9 @@ mod tests {
     fn seizinger_values() {
         let m = seizinger_silicate().model();
         match m.damping {
-            Damping::Viscoelastic { eta } => assert!((eta - 24.05).abs() < 0.01),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }) => {
+                assert!((eta - 24.05).abs() < 0.01)
+            }
             _ => panic!("damping"),
         }
         assert_eq!(m.rolling, Some(Rolling::Wada { modifier: 8.0 }));
@@ -120,7 +123,9 @@ mod tests {
         let mut soft = Material::SILICA;
         soft.youngs_modulus *= 0.5;
         match seizinger_silicate().model_for(&soft).damping {
-            Damping::Viscoelastic { eta } => assert!((eta - 24.05 / 2.0).abs() < 0.01),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }) => {
+                assert!((eta - 24.05 / 2.0).abs() < 0.01)
+            }
             _ => panic!("damping"),
         }
         match lammps_silica().model().rolling {

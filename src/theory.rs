@@ -215,7 +215,7 @@ mod tests {
     /// `experiment::collide` tests.)
     #[test]
     fn damping_shortens_the_stable_step() {
-        use crate::contact::{Damping, ResolvedModel};
+        use crate::contact::{ConstantDamping, Damping, ResolvedModel, ViscoelasticDamping};
         assert_eq!(damped_step_factor(0.0), 1.0);
         assert!((damped_step_factor(1e6) * 2e6 - 1.0).abs() < 1e-9);
         let m = Material::SILICA;
@@ -229,12 +229,14 @@ mod tests {
         let m_red = PairProperties::same(&m).reduced_mass;
         let eta = Damping::eta_from_t_vis(1e-7, PairProperties::same(&m).effective_modulus, 0.17);
         for damping in [
-            Damping::Constant { coefficient: 1.0 },
-            Damping::Viscoelastic { eta },
+            Damping::Constant(ConstantDamping { coefficient: 1.0 }),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }),
         ] {
             let mut model = bare;
             model.damping = damping;
-            let c = damping.coefficient(report(&m).equilibrium_radius);
+            let c = ResolvedModel::single(m, model)
+                .damping
+                .coefficient(0, report(&m).equilibrium_radius);
             let l = limit(model);
             assert!(l < 2.0 * m_red / c && l < undamped, "{damping:?}: {l:e}");
         }

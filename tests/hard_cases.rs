@@ -1,7 +1,7 @@
 //! Hard cases of design.md that must stay numerically stable (or fail clearly).
 
 mod common;
-use dustmd::contact::{ContactModel, Damping, Detach};
+use dustmd::contact::{ContactModel, Damping, Detach, ViscoelasticDamping};
 use dustmd::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
 use dustmd::error::Error;
 use dustmd::experiment::collide::{collide, MonomerCollision};
@@ -95,7 +95,10 @@ fn non_finite_initial_velocity_is_refused() {
 #[test]
 fn speeds_from_1e_4_to_10_m_per_s_run_without_nan() {
     for detach in [Detach::Displacement, Detach::Force] {
-        for damping in [Damping::None, Damping::Viscoelastic { eta: 24.05 }] {
+        for damping in [
+            Damping::None,
+            Damping::Viscoelastic(ViscoelasticDamping { eta: 24.05 }),
+        ] {
             for v in [1e-4, 1e-3, 1e-2, 0.1, 1.0, 3.0, 10.0] {
                 let mut model = ContactModel::jkr(detach);
                 model.damping = damping;

@@ -93,6 +93,19 @@ fn every_error_class_has_a_clear_message() {
             "eta_and_t_vis.toml",
             &["`model.damping`", "exactly one of `eta` and `t_vis`"],
         ),
+        // issue 11: the damping slot is parsed by its registered laws (`Damping::KINDS`)
+        (
+            "unknown_damping_kind.toml",
+            &[
+                "`model.damping.kind`",
+                "unknown kind `tsuji`",
+                "none, viscoelastic, constant",
+            ],
+        ),
+        (
+            "damping_without_coefficient.toml",
+            &["`model.damping.coefficient`", "missing", ">= 0 kg/s"],
+        ),
         (
             "marshall_without_mindlin.toml",
             &["`model.twisting`", "mindlin"],

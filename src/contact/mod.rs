@@ -2,9 +2,9 @@
 //!
 //! A slot left empty is not computed and holds no history. The spec ([`ContactModel`]) is
 //! resolved once per run over the particle types ([`ResolvedModel`]) and validated. The normal
-//! slot is one trait ([`NormalModel`], one module per law, registered in [`normal`]); the force
-//! kernel is monomorphised per law. The other slots are run-constant enums. There is no dynamic
-//! dispatch per contact. This module imports nothing from the engine.
+//! and damping slots are one trait each ([`NormalModel`], [`DampingModel`]: one module per law,
+//! registered in [`normal`] and [`damping`]); the force kernel is monomorphised per law. The
+//! tangential slots are run-constant enums. There is no dynamic dispatch per contact. This module imports nothing from the engine.
 
 pub mod damping;
 pub mod history;
@@ -14,13 +14,16 @@ pub mod lammps_tangential;
 pub mod liggghts;
 pub mod normal;
 pub mod resolved;
+pub mod spec;
 pub mod thornton_ning;
 pub mod wada;
 
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-pub use damping::Damping;
+pub use damping::{
+    ConstantDamping, Damping, DampingModel, DampingPairs, NoDamping, ViscoelasticDamping,
+};
 pub use history::{History, HistoryLayout};
 pub use jkr::{Detach, Jkr, JkrNormal};
 pub use normal::hertz::{self, Hertz, HertzNormal};
@@ -182,21 +185,9 @@ impl ContactModel {
         }
         self.normal.validate(self)?;
         self.validate_liggghts_family()?;
+        self.damping.validate().map_err(|m| ("damping", m))?;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        match self.damping {
-            Damping::None => {}
-            Damping::Viscoelastic { eta } if !nonneg(eta) => {
-                return Err(("damping", format!("eta = {eta} must be >= 0 kg/(m s)")))
-            }
-            Damping::Constant { coefficient } if !nonneg(coefficient) => {
-                return Err((
-                    "damping",
-                    format!("coefficient = {coefficient} must be >= 0 kg/s"),
-                ))
-            }
-            _ => {}
-        }
         match self.sliding {
             Some(Sliding::Wada { modifier }) if !pos(modifier) => {
                 return Err(("sliding", format!("modifier = {modifier} must be > 0")))

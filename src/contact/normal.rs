@@ -33,28 +33,7 @@ pub struct NormalResult {
     pub dissipated: f64,
 }
 
-/// Where a law's spec is read from: one `[model.normal]` table of a scene (the scene parser
-/// implements it with file, key path and line in its errors). Keys are relative to the table.
-pub trait SpecReader {
-    /// The reader's error (names the file and the key).
-    type Error;
-    /// Refuse keys other than `allowed` (which must list `kind`).
-    fn known(&self, allowed: &[&str]) -> Result<(), Self::Error>;
-    /// An optional string value.
-    fn str_opt(&self, key: &str) -> Result<Option<&str>, Self::Error>;
-    /// An optional number accepted by `ok`; `valid` describes the range for the error.
-    fn f64_in(
-        &self,
-        key: &str,
-        ok: fn(f64) -> bool,
-        valid: &str,
-    ) -> Result<Option<f64>, Self::Error>;
-    /// An error about `key` (`""`: the table itself) with the valid range.
-    fn error(&self, key: &str, message: String, valid: &str) -> Self::Error;
-}
-
-/// Problem of a spec with a material: `(material field, message, valid range)`.
-pub type MaterialProblem = (&'static str, String, &'static str);
+pub use super::spec::{MaterialProblem, SpecReader};
 
 /// One normal force law. Implemented by a law's spec type (the parameters of its
 /// `[model.normal]` table, run-constant); see `docs/adding-a-contact-model.md`.

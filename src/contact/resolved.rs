@@ -4,6 +4,7 @@
 //! the break distance and the neighbour skin (as LAMMPS's `GranularModel` with its sub-models).
 //! SI units.
 
+use super::damping::DampingPairs;
 use super::normal::{NormalModel, NormalPairs, NormalVisitor};
 use super::{ContactModel, HistoryLayout, PairParams, Rolling, Sliding, Twisting};
 use crate::material::{Material, PairProperties};
@@ -106,6 +107,8 @@ pub struct ResolvedModel {
     pub pairs: Vec<PairParams>,
     /// The normal law and its pair-type table (same indexing).
     pub normal: NormalPairs,
+    /// The damping law and its pair-type table (same indexing).
+    pub damping: DampingPairs,
 }
 
 /// Per-pair-type normal quantities (reference stiffness and radius, break distance, ...).
@@ -186,12 +189,14 @@ impl ResolvedModel {
             }
         }
         let normal = spec.normal.resolve(&pairs);
+        let damping = spec.damping.resolve(&pairs);
         ResolvedModel {
             spec,
             materials,
             types,
             pairs,
             normal,
+            damping,
         }
     }
 
@@ -379,7 +384,7 @@ impl ResolvedModel {
         let p = &self.pairs[k];
         let model = &self.spec;
         let a_max = DAMPING_RADIUS_FACTOR * self.reference_radius(k);
-        let c_n = model.damping.coefficient(a_max);
+        let c_n = self.damping.coefficient(k, a_max);
         let omega = |t: f64| 2.0 * PI / t;
         let r = p.props.reduced_radius;
         let sliding = match (model.sliding, per.sliding) {
@@ -472,7 +477,7 @@ impl ResolvedModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{Damping, Detach};
+    use crate::contact::{ConstantDamping, Damping, Detach};
 
     /// The limiting period is returned directly: the dt limit is exactly
     /// `DT_LIMIT_FRACTION` times it, damped or not.
@@ -480,13 +485,34 @@ mod tests {
     fn dt_limit_is_the_fraction_of_the_limiting_period() {
         let m = Material::SILICA;
         let mut spec = ContactModel::jkr(Detach::Displacement);
-        for damping in [Damping::None, Damping::Constant { coefficient: 1e-3 }] {
+        for damping in [
+            Damping::None,
+            Damping::Constant(ConstantDamping { coefficient: 1e-3 }),
+        ] {
             spec.damping = damping;
             let r = ResolvedModel::single(m, spec);
             let l = r.step_limit();
             assert_eq!(l.dt.to_bits(), (DT_LIMIT_FRACTION * l.period).to_bits());
             assert_eq!((l.dt / DT_LIMIT_FRACTION).to_bits(), l.period.to_bits());
         }
+    }
+
+    /// The damping law is resolved per pair type through its registry: its coefficient at
+    /// `DAMPING_RADIUS_FACTOR` a_ref is the one of the normal damping ratio.
+    #[test]
+    fn damping_through_the_registry() {
+        let mut spec = ContactModel::jkr(Detach::Displacement);
+        let r = ResolvedModel::single(Material::SILICA, spec);
+        assert_eq!(r.damping, crate::contact::DampingPairs::None(vec![()]));
+        spec.damping = Damping::Viscoelastic(crate::contact::ViscoelasticDamping { eta: 24.05 });
+        let r = ResolvedModel::single(Material::SILICA, spec);
+        assert_eq!(r.damping.coefficient(0, 1e-8), 24.05 * 1e-8);
+        let (mass, inertia) = r.lighter(0, 0);
+        let per = r.periods(0, 0);
+        let z = r.damping_ratios_with(0, mass, inertia, &per);
+        let c = 24.05 * (DAMPING_RADIUS_FACTOR * r.reference_radius(0));
+        let want = c / (2.0 * r.pairs[0].props.reduced_mass * (2.0 * PI / per.normal));
+        assert_eq!(z.normal.to_bits(), want.to_bits());
     }
 
     /// Hertz, registered as one module: no break distance, the tangent-stiffness period.

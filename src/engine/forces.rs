@@ -13,12 +13,13 @@
 //! the parallel section.
 
 use crate::channel::{Channel, Channels};
+use crate::contact::damping::{DampingModel, DampingPairs, DampingVisitor};
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::normal::{NormalModel, NormalState, NormalVisitor};
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
-    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams,
-    Rolling, Sliding, Twisting,
+    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, PairParams, Rolling,
+    Sliding, Twisting,
 };
 use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
@@ -123,8 +124,10 @@ pub enum KernelChoice {
     /// that book none). Compiled for the full Wada and LAMMPS-family slot sets and for the
     /// normal-only kernels; other slot sets fall back to the booking kernel.
     Unbooked,
-    /// The kernel with every slot group compiled in, branching on the (empty) slots at run
-    /// time: used by the benchmark to show what an empty slot would cost.
+    /// The kernel with every tangential slot group compiled in, branching on the (empty) slots
+    /// at run time: used by the benchmark to show what an empty slot would cost. (The normal
+    /// and damping laws are compiled per law as in [`KernelChoice::Specialized`]; an empty
+    /// damping slot stays compiled out.)
     Generic,
 }
 
@@ -141,11 +144,13 @@ pub struct PairForce {
 
 /// Shared read-only inputs and per-pair state views of one evaluation (disjoint writes per
 /// chunk), for normal law `N`.
-struct Views<'a, N: NormalModel> {
-    model: &'a ContactModel,
+struct Views<'a, N: NormalModel, D: DampingModel> {
     /// The normal law and its pair-type table (indexed as `params`).
     law: &'a N,
     normal_pairs: &'a [N::Pair],
+    /// The damping law and its pair-type table (indexed as `params`).
+    damping: &'a D,
+    damping_pairs: &'a [D::Pair],
     plan: TangentialPlan,
     params: &'a [PairParams],
     n_types: usize,
@@ -172,7 +177,7 @@ struct Views<'a, N: NormalModel> {
     book_events: bool,
 }
 
-impl<N: NormalModel> Views<'_, N> {
+impl<N: NormalModel, D: DampingModel> Views<'_, N, D> {
     /// Pair-type index of particles i and j.
     #[inline(always)]
     fn pair_type(&self, i: usize, j: usize) -> usize {
@@ -431,8 +436,8 @@ impl Sink for Owner<'_> {
 
 /// Pairs `start..end` with the kernel for the given slot groups; totals into `tot`.
 #[inline(always)]
-fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_, N>,
+fn run_pairs<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D>,
     start: usize,
     end: usize,
     tot: &mut StepTotals,
@@ -441,7 +446,7 @@ fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
     let mut t = StepTotals::empty();
     for k in start..end {
         // SAFETY: the caller owns pairs start..end exclusively.
-        unsafe { pair::<N, DAMP, T, S>(v, k, &mut t, sink) };
+        unsafe { pair::<N, D, T, S>(v, k, &mut t, sink) };
     }
     *tot = t;
 }
@@ -451,8 +456,8 @@ fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
 /// # Safety
 /// Range `r` is run by one thread only, and the other ranges only by other calls of this
 /// function with the same views (force and torque zeroed before).
-unsafe fn run_owned<N: NormalModel, const DAMP: bool, T: Tangential>(
-    v: &Views<'_, N>,
+unsafe fn run_owned<N: NormalModel, D: DampingModel, T: Tangential>(
+    v: &Views<'_, N, D>,
     o: OwnerViews<'_>,
     r: usize,
 ) {
@@ -468,14 +473,14 @@ unsafe fn run_owned<N: NormalModel, const DAMP: bool, T: Tangential>(
     for c in o.ranges[r]..o.ranges[r + 1] {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, DAMP, T, _>(v, start, end, o.totals.at(c), &mut sink);
+        run_pairs::<N, D, T, _>(v, start, end, o.totals.at(c), &mut sink);
     }
     sink.flush();
 }
 
 /// Serial path: every chunk in order, straight onto the particles.
-fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
-    v: &Views<'_, N>,
+fn run_serial<N: NormalModel, D: DampingModel, T: Tangential>(
+    v: &Views<'_, N, D>,
     totals: &mut [StepTotals],
     force: &mut [Vector3<f64>],
     torque: &mut [Vector3<f64>],
@@ -486,65 +491,52 @@ fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
     for (c, tot) in totals.iter_mut().enumerate() {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, DAMP, T, _>(v, start, end, tot, &mut sink);
+        run_pairs::<N, D, T, _>(v, start, end, tot, &mut sink);
     }
     sink.flush();
 }
 
-/// The compiled pass `$f` for damping `$damp` (bool), tangential kernel `$tang`, energy
-/// booking `$book` (bool; `false` only changes the full slot sets and the normal-only kernels)
-/// and stored-energy sums `$store` (bool; `false` only changes the booked full slot sets and
-/// normal-only kernels: the others sum them anyway, which gives the same bits).
+/// The compiled pass `$f` for tangential kernel `$tang`, energy booking `$book` (bool; `false`
+/// only changes the full slot sets and the normal-only kernels) and stored-energy sums `$store`
+/// (bool; `false` only changes the booked full slot sets and normal-only kernels: the others sum
+/// them anyway, which gives the same bits), for the normal law `N` and damping law `D` in scope.
 macro_rules! select {
-    ($f:ident, $damp:expr, $tang:expr, $book:expr, $store:expr) => {{
+    ($f:ident, $tang:expr, $book:expr, $store:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang, $book, $store) {
-            (false, K::None, true, false) => $f::<N, false, Lazy<NoTangential>>,
-            (true, K::None, true, false) => $f::<N, true, Lazy<NoTangential>>,
-            (false, K::Wada(3), true, false) => $f::<N, false, Lazy<Wada<true, true, true>>>,
-            (true, K::Wada(3), true, false) => $f::<N, true, Lazy<Wada<true, true, true>>>,
-            (false, K::Lammps(3), true, false) => $f::<N, false, Lazy<Lammps<true, true, true>>>,
-            (true, K::Lammps(3), true, false) => $f::<N, true, Lazy<Lammps<true, true, true>>>,
-            (damp, tang, book, _) => select!($f, damp, tang, book),
+        match ($tang, $book, $store) {
+            (K::None, true, false) => $f::<N, D, Lazy<NoTangential>>,
+            (K::Wada(3), true, false) => $f::<N, D, Lazy<Wada<true, true, true>>>,
+            (K::Lammps(3), true, false) => $f::<N, D, Lazy<Lammps<true, true, true>>>,
+            (tang, book, _) => select!($f, tang, book),
         }
     }};
-    ($f:ident, $damp:expr, $tang:expr, $book:expr) => {{
+    ($f:ident, $tang:expr, $book:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang, $book) {
-            (false, K::None, false) => $f::<N, false, Unbooked<NoTangential>>,
-            (true, K::None, false) => $f::<N, true, Unbooked<NoTangential>>,
-            (false, K::Wada(3), false) => $f::<N, false, Unbooked<Wada<true, true, true>>>,
-            (true, K::Wada(3), false) => $f::<N, true, Unbooked<Wada<true, true, true>>>,
-            (false, K::Lammps(3), false) => $f::<N, false, Unbooked<Lammps<true, true, true>>>,
-            (true, K::Lammps(3), false) => $f::<N, true, Unbooked<Lammps<true, true, true>>>,
-            (damp, tang, _) => select!($f, damp, tang),
+        match ($tang, $book) {
+            (K::None, false) => $f::<N, D, Unbooked<NoTangential>>,
+            (K::Wada(3), false) => $f::<N, D, Unbooked<Wada<true, true, true>>>,
+            (K::Lammps(3), false) => $f::<N, D, Unbooked<Lammps<true, true, true>>>,
+            (tang, _) => select!($f, tang),
         }
     }};
-    ($f:ident, $damp:expr, $tang:expr) => {{
+    ($f:ident, $tang:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang) {
-            (false, K::None) => $f::<N, false, NoTangential>,
-            (true, K::None) => $f::<N, true, NoTangential>,
-            (false, K::Planned) => $f::<N, false, Planned>,
-            (true, K::Planned) => $f::<N, true, Planned>,
-            (false, K::Wada(1)) => $f::<N, false, Wada<true, false, false>>,
-            (true, K::Wada(1)) => $f::<N, true, Wada<true, false, false>>,
-            (false, K::Wada(2)) => $f::<N, false, Wada<true, true, false>>,
-            (true, K::Wada(2)) => $f::<N, true, Wada<true, true, false>>,
-            (false, K::Wada(_)) => $f::<N, false, Wada<true, true, true>>,
-            (true, K::Wada(_)) => $f::<N, true, Wada<true, true, true>>,
-            (false, K::Lammps(1)) => $f::<N, false, Lammps<true, false, false>>,
-            (true, K::Lammps(1)) => $f::<N, true, Lammps<true, false, false>>,
-            (false, K::Lammps(2)) => $f::<N, false, Lammps<true, true, false>>,
-            (true, K::Lammps(2)) => $f::<N, true, Lammps<true, true, false>>,
-            (false, K::Lammps(_)) => $f::<N, false, Lammps<true, true, true>>,
-            (true, K::Lammps(_)) => $f::<N, true, Lammps<true, true, true>>,
+        match $tang {
+            K::None => $f::<N, D, NoTangential>,
+            K::Planned => $f::<N, D, Planned>,
+            K::Wada(1) => $f::<N, D, Wada<true, false, false>>,
+            K::Wada(2) => $f::<N, D, Wada<true, true, false>>,
+            K::Wada(_) => $f::<N, D, Wada<true, true, true>>,
+            K::Lammps(1) => $f::<N, D, Lammps<true, false, false>>,
+            K::Lammps(2) => $f::<N, D, Lammps<true, true, false>>,
+            K::Lammps(_) => $f::<N, D, Lammps<true, true, true>>,
         }
     }};
 }
 
 /// The serial pass of one kernel specialisation.
-type SerialFn<N> = fn(&Views<'_, N>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
+type SerialFn<N, D> =
+    fn(&Views<'_, N, D>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
 /// The partition of the pairs of the parallel path: one contiguous range of chunks per thread.
 /// A particle's home range is the range of its first pair; the home thread accumulates it
@@ -819,7 +811,7 @@ pub fn evaluate(
     } = particles;
     // the one dispatch on the normal law: the pass below is monomorphised per law
     model.normal.visit(Pass {
-        model: &model.spec,
+        damping: &model.damping,
         params: &model.pairs,
         n_types: model.types.len(),
         kind,
@@ -845,7 +837,8 @@ pub fn evaluate(
 
 /// The inputs of one force pass, run by [`Pass::visit`] with the normal law of the model.
 struct Pass<'a> {
-    model: &'a ContactModel,
+    /// The damping law of the model and its pair-type table.
+    damping: &'a DampingPairs,
     params: &'a [PairParams],
     n_types: usize,
     kind: &'a [u32],
@@ -874,8 +867,43 @@ impl NormalVisitor for Pass<'_> {
     type Output = (StepTotals, bool);
 
     fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> (StepTotals, bool) {
+        // the one dispatch on the damping law: the pass is monomorphised per (normal, damping)
+        let damping = self.damping;
+        damping.visit(Damped {
+            pass: self,
+            law,
+            normal_pairs,
+        })
+    }
+}
+
+/// A force pass with its normal law chosen, run by [`Damped::visit`] with the damping law.
+struct Damped<'a, 'n, N: NormalModel> {
+    pass: Pass<'a>,
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+}
+
+impl<N: NormalModel> DampingVisitor for Damped<'_, '_, N> {
+    type Output = (StepTotals, bool);
+
+    fn visit<D: DampingModel>(self, damping: &D, damping_pairs: &[D::Pair]) -> Self::Output {
+        self.pass
+            .run(self.law, self.normal_pairs, damping, damping_pairs)
+    }
+}
+
+impl Pass<'_> {
+    /// The pass with normal law `N` and damping law `D` (per-pair tables indexed as `params`).
+    fn run<N: NormalModel, D: DampingModel>(
+        self,
+        law: &N,
+        normal_pairs: &[N::Pair],
+        damping: &D,
+        damping_pairs: &[D::Pair],
+    ) -> (StepTotals, bool) {
         let Pass {
-            model,
+            damping: _,
             params,
             n_types,
             kind,
@@ -900,9 +928,10 @@ impl NormalVisitor for Pass<'_> {
         let n_pairs = contacts.len();
         let full = |l: usize| l == n_pairs;
         let views = Views {
-            model,
             law,
             normal_pairs,
+            damping,
+            damping_pairs,
             plan,
             params,
             n_types,
@@ -927,9 +956,14 @@ impl NormalVisitor for Pass<'_> {
             dt,
             book_events,
         };
-        // One monomorphised kernel per combination of non-empty slot groups: an empty damping or
-        // tangential slot is compiled out of the per-contact path.
-        let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
+        // One monomorphised kernel per (normal law, damping law, tangential slot group): an empty
+        // damping or tangential slot is compiled out of the per-contact path.
+        // (the damping table is indexed unchecked in the pair loop)
+        assert_eq!(
+            damping_pairs.len(),
+            params.len(),
+            "damping table out of step"
+        );
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
         let book = kernel != KernelChoice::Unbooked;
         // the stored energies may be left out only where `stored_energies` can sum them later
@@ -968,8 +1002,8 @@ impl NormalVisitor for Pass<'_> {
                 totals: Raw::new(&mut buffers.chunk_totals),
                 ranges: &owners.ranges,
             };
-            let run: unsafe fn(&Views<'_, N>, OwnerViews<'_>, usize) =
-                select!(run_owned, damp, tang, book, store);
+            let run: unsafe fn(&Views<'_, N, D>, OwnerViews<'_>, usize) =
+                select!(run_owned, tang, book, store);
             // SAFETY: each range runs once, on one thread
             let job = |r: usize| unsafe { run(&views, o, r) };
             let team = if backend.uses_team() {
@@ -982,7 +1016,7 @@ impl NormalVisitor for Pass<'_> {
                 None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
             }
         } else {
-            let run: SerialFn<N> = select!(run_serial, damp, tang, book, store);
+            let run: SerialFn<N, D> = select!(run_serial, tang, book, store);
             run(&views, &mut buffers.chunk_totals, force, torque);
         }
         let mut totals = StepTotals::empty();
@@ -1091,15 +1125,14 @@ unsafe fn get<T: Copy>(s: &[T], k: usize) -> T {
 /// # Safety
 /// Pair `k` must be touched by one thread only while the views live.
 #[inline(always)]
-unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_, N>,
+unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D>,
     k: usize,
     tot: &mut StepTotals,
     sink: &mut S,
 ) {
     let i = get(v.i, k) as usize;
     let j = get(v.j, k) as usize;
-    let model = v.model;
     let dvec = get(v.position, i) - get(v.position, j);
     let d2 = dvec.norm_squared();
     let (radius_i, radius_j) = (get(v.radius, i), get(v.radius, j));
@@ -1143,9 +1176,11 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
         tot.dissipated[Channel::Hysteresis] += nr.dissipated;
     }
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
-    let (damping_coefficient, damping_force) = if DAMP {
+    let (damping_coefficient, damping_force) = if D::ACTIVE {
         let compression_rate = -rel_velocity.dot(&n);
-        let coefficient = model.damping.coefficient(nr.contact_radius);
+        let coefficient = v
+            .damping
+            .coefficient(&get(v.damping_pairs, pt), nr.contact_radius);
         let force = coefficient * compression_rate;
         if T::BOOK {
             tot.dissipated[Channel::Damping] += force * compression_rate * v.dt;
@@ -1252,8 +1287,8 @@ trait Tangential {
     ///
     /// # Safety
     /// As [`pair`].
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         pull_off: f64,
@@ -1273,8 +1308,8 @@ impl Tangential for NoTangential {
     fn enabled(_: &TangentialPlan) -> bool {
         false
     }
-    unsafe fn evaluate<N: NormalModel>(
-        _: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        _: &Views<'_, N, D>,
         _: usize,
         _: &PairParams,
         _: f64,
@@ -1298,8 +1333,8 @@ impl<T: Tangential> Tangential for Unbooked<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         pull_off: f64,
@@ -1325,8 +1360,8 @@ impl<T: Tangential> Tangential for Lazy<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         pull_off: f64,
@@ -1350,8 +1385,8 @@ impl Tangential for Planned {
         plan.any()
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         pull_off: f64,
@@ -1375,8 +1410,8 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         _pull_off: f64,
@@ -1422,8 +1457,8 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
+        v: &Views<'_, N, D>,
         k: usize,
         p: &PairParams,
         pull_off: f64,
@@ -1484,8 +1519,8 @@ impl TangentialKind {
 /// As [`pair`].
 #[cold]
 #[inline(never)]
-unsafe fn break_contact<N: NormalModel>(
-    v: &Views<'_, N>,
+unsafe fn break_contact<N: NormalModel, D: DampingModel>(
+    v: &Views<'_, N, D>,
     k: usize,
     np: &N::Pair,
     overlap: f64,
@@ -1530,8 +1565,8 @@ fn reset(hist: HistoryRefs<'_>) {
 /// History of a new contact. Pointers: world n_i = −n_c, n_j = +n_c, stored in body frames.
 #[cold]
 #[inline(never)]
-fn init_history<N: NormalModel>(
-    v: &Views<'_, N>,
+fn init_history<N: NormalModel, D: DampingModel>(
+    v: &Views<'_, N, D>,
     i: usize,
     j: usize,
     n: Vector3<f64>,

@@ -5,7 +5,9 @@
 //! and the fastest round is kept; only ratios measured in one run are meaningful.
 
 use crate::aggregate;
-use crate::contact::{ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting};
+use crate::contact::{
+    ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting, ViscoelasticDamping,
+};
 use crate::engine::forces::KernelChoice;
 use crate::engine::pipeline::{EachStep, Stop};
 use crate::engine::simulation::{Backend, RunOptions, Simulation};
@@ -89,7 +91,7 @@ pub fn effect_configs() -> Vec<(&'static str, ContactModel)> {
     );
     let mut m = ContactModel::jkr(Detach::Displacement);
     let mut out = vec![("normal (jkr)", m)];
-    m.damping = Damping::Viscoelastic { eta };
+    m.damping = Damping::Viscoelastic(ViscoelasticDamping { eta });
     out.push(("+ damping", m));
     m.sliding = Some(Sliding::Wada { modifier: 2.5 });
     out.push(("+ sliding (wada)", m));
@@ -103,7 +105,7 @@ pub fn effect_configs() -> Vec<(&'static str, ContactModel)> {
     let lm = crate::preset::lammps_silica().model();
     let mut m = ContactModel::jkr(Detach::Force);
     out.push(("normal (jkr, force)", m));
-    m.damping = Damping::Viscoelastic { eta };
+    m.damping = Damping::Viscoelastic(ViscoelasticDamping { eta });
     out.push(("+ damping", m));
     m.sliding = lm.sliding;
     out.push(("+ sliding (mindlin)", m));

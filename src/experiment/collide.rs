@@ -2,7 +2,7 @@
 
 use crate::contact::{
     ContactModel, Damping, Detach, HertzNormal, JkrNormal, Normal, PairParams, ResolvedModel,
-    TnNormal, TnVariant, YieldLimit,
+    TnNormal, TnVariant, ViscoelasticDamping, YieldLimit,
 };
 use crate::engine::observe::{Dissipation, EnergyBudget};
 use crate::engine::pipeline::{Control, Observer, Stop};
@@ -549,9 +549,9 @@ pub fn parse_damping(
         return Err(ModelChoiceError::DampingRange { spec: spec.into() });
     }
     let p = PairProperties::same(material);
-    Ok(Damping::Viscoelastic {
+    Ok(Damping::Viscoelastic(ViscoelasticDamping {
         eta: Damping::eta_from_t_vis(t_vis, p.effective_modulus, material.poisson_ratio),
-    })
+    }))
 }
 
 /// Closed-form reference of a monomer collision, printed next to its result.
@@ -620,6 +620,7 @@ pub fn closed_form(c: &MonomerCollision, family: Family) -> Option<ClosedForm> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::ConstantDamping;
 
     fn choice(f: impl FnOnce(&mut ModelChoice)) -> ModelChoice {
         let mut c = ModelChoice::family(Family::Jkr);
@@ -739,9 +740,9 @@ mod tests {
         let p = PairProperties::same(&m);
         assert_eq!(
             parse_damping("viscoelastic:1.25e-11", &m).unwrap(),
-            Damping::Viscoelastic {
+            Damping::Viscoelastic(ViscoelasticDamping {
                 eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, m.poisson_ratio)
-            }
+            })
         );
         let e = parse_damping("viscoelastic:abc", &m).unwrap_err();
         assert!(matches!(e, ModelChoiceError::DampingNumber { .. }), "{e}");
@@ -852,8 +853,8 @@ mod tests {
         let eta = Damping::eta_from_t_vis(1e-7, PairProperties::same(&m).effective_modulus, 0.17);
         for damping in [
             Damping::None,
-            Damping::Constant { coefficient: 1.0 },
-            Damping::Viscoelastic { eta },
+            Damping::Constant(ConstantDamping { coefficient: 1.0 }),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }),
         ] {
             let mut model = ContactModel::jkr(Detach::Displacement);
             model.damping = damping;

@@ -96,6 +96,7 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "kind = \"jkr\" (detach = \"force\") or \"hertz\"",
         ));
     }
+    lammps_damping(scene, 1.0)?;
     if let Normal::Jkr(JkrNormal {
         detach: Detach::Displacement,
     }) = m.normal
@@ -175,6 +176,23 @@ pub fn check_model(scene: &Scene) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// The LAMMPS damping form and coefficient of the scene's damping law for a pair of reduced
+/// mass `reduced_mass` (kg) ([`units::lammps_damping`]); refused, naming `model.damping`, for a
+/// law without a LAMMPS form.
+fn lammps_damping(scene: &Scene, reduced_mass: f64) -> Result<(units::LammpsDampingForm, f64)> {
+    units::lammps_damping(&scene.model.damping, reduced_mass).ok_or_else(|| {
+        unsupported(
+            scene,
+            "model.damping",
+            format!(
+                "`{}` is not a pair_style granular damping model of LAMMPS 29 Sep 2021",
+                scene.model.damping.kind()
+            ),
+            "kind = \"none\", \"viscoelastic\" or \"constant\"",
+        )
+    })
 }
 
 /// Write the LAMMPS deck of a scene.
@@ -279,7 +297,7 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
             let ri = scene.bodies[i].radius;
             let rj = scene.bodies[j].radius;
             let pp = PairProperties::mix(&mat, ri, &mat, rj);
-            let (form, eta_n0) = units::lammps_damping(&scene.model.damping, pp.reduced_mass);
+            let (form, eta_n0) = lammps_damping(scene, pp.reduced_mass)?;
             let normal = match scene.model.normal {
                 Normal::Jkr { .. } => format!(
                     "jkr {} {} {} {}",
@@ -445,16 +463,19 @@ fn row_format(names: &[String]) -> String {
 }
 
 fn damping_comment(scene: &Scene) -> String {
-    use crate::contact::Damping;
+    use crate::contact::{ConstantDamping, Damping, ViscoelasticDamping};
     match scene.model.damping {
         Damping::None => "# damping: none in the scene -> damping velocity with coefficient 0".into(),
-        Damping::Constant { coefficient } => format!(
+        Damping::Constant(ConstantDamping { coefficient }) => format!(
             "# damping: constant c = {} kg/s -> damping velocity, eta_n0 = c (F = -eta_n0 v_n)",
             num(coefficient)
         ),
-        Damping::Viscoelastic { eta } => format!(
+        Damping::Viscoelastic(ViscoelasticDamping { eta }) => format!(
             "# damping: viscoelastic eta = {} kg/(m s) -> damping viscoelastic, eta_n0 = eta/m* of each type pair, 1/(m s) (F = -eta_n0 a m* v_n)",
             num(eta),
         ),
+        // (a law without a LAMMPS form is refused by `check_model`)
+        #[allow(unreachable_patterns)]
+        _ => format!("# damping: {}", scene.model.damping.kind()),
     }
 }

@@ -22,7 +22,7 @@
 //! | time step | `run.dt` (s) | `timestep` | unchanged | — |
 
 use super::error::{HarnessError, Result};
-use crate::contact::Damping;
+use crate::contact::{ConstantDamping, Damping, ViscoelasticDamping};
 use std::f64::consts::PI;
 
 /// The LAMMPS/LIGGGHTS unit style of every deck: SI, so no numeric factor anywhere.
@@ -50,15 +50,21 @@ impl LammpsDampingForm {
 /// LAMMPS damping form and coefficient η_n0 that reproduce the engine's damping law exactly,
 /// for a pair of reduced mass `reduced_mass` (kg). LAMMPS multiplies its coefficient by a
 /// per-form prefactor (1, m*, a m* or sqrt(m* k)); the form is chosen so that the engine law is
-/// the LAMMPS law with a constant coefficient.
-pub fn lammps_damping(damping: &Damping, reduced_mass: f64) -> (LammpsDampingForm, f64) {
+/// the LAMMPS law with a constant coefficient. `None` for a damping law without a LAMMPS form
+/// (the deck writer refuses it, naming `model.damping`).
+pub fn lammps_damping(damping: &Damping, reduced_mass: f64) -> Option<(LammpsDampingForm, f64)> {
     match *damping {
-        Damping::None => (LammpsDampingForm::Velocity, 0.0),
-        Damping::Constant { coefficient } => (LammpsDampingForm::Velocity, coefficient),
-        Damping::Viscoelastic { eta } => (
+        Damping::None => Some((LammpsDampingForm::Velocity, 0.0)),
+        Damping::Constant(ConstantDamping { coefficient }) => {
+            Some((LammpsDampingForm::Velocity, coefficient))
+        }
+        Damping::Viscoelastic(ViscoelasticDamping { eta }) => Some((
             LammpsDampingForm::Viscoelastic,
             viscoelastic_eta_n0(eta, reduced_mass),
-        ),
+        )),
+        // a registered damping law without a mapping here
+        #[allow(unreachable_patterns)]
+        _ => None,
     }
 }
 
@@ -232,7 +238,11 @@ mod tests {
     fn viscoelastic_coefficient_of_physics_md() {
         // physics.md §3: eta = 24.05 kg/(m s) -> eta_n0 = 2.006e16 1/(m s) for two silica monomers
         let p = PairProperties::same(&Material::SILICA);
-        let (form, c) = lammps_damping(&Damping::Viscoelastic { eta: 24.05 }, p.reduced_mass);
+        let (form, c) = lammps_damping(
+            &Damping::Viscoelastic(ViscoelasticDamping { eta: 24.05 }),
+            p.reduced_mass,
+        )
+        .unwrap();
         assert_eq!(form, LammpsDampingForm::Viscoelastic);
         assert!((c / 2.006e16 - 1.0).abs() < 5e-4, "eta_n0 = {c:e}");
         let back = eta_from_viscoelastic_eta_n0(c, p.reduced_mass);
@@ -246,12 +256,15 @@ mod tests {
     #[test]
     fn constant_and_none_use_the_velocity_form() {
         assert_eq!(
-            lammps_damping(&Damping::Constant { coefficient: 3e-9 }, 1e-15),
-            (LammpsDampingForm::Velocity, 3e-9)
+            lammps_damping(
+                &Damping::Constant(ConstantDamping { coefficient: 3e-9 }),
+                1e-15
+            ),
+            Some((LammpsDampingForm::Velocity, 3e-9))
         );
         assert_eq!(
             lammps_damping(&Damping::None, 1e-15),
-            (LammpsDampingForm::Velocity, 0.0)
+            Some((LammpsDampingForm::Velocity, 0.0))
         );
         assert_eq!(LammpsDampingForm::Viscoelastic.keyword(), "viscoelastic");
         assert_eq!(LammpsDampingForm::Velocity.keyword(), "velocity");

@@ -181,12 +181,7 @@ pub(crate) fn join(prefix: &str, key: &str) -> String {
     }
 }
 
-pub(crate) fn positive(x: f64) -> bool {
-    x > 0.0
-}
-pub(crate) fn non_negative(x: f64) -> bool {
-    x >= 0.0
-}
+pub(crate) use crate::contact::spec::{non_negative, positive};
 
 /// Parse TOML text of an input file (scene, sweep spec, accuracy spec); the error names the file.
 pub(crate) fn parse_toml(text: &str, file: &Path) -> Result<Table> {

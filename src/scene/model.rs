@@ -2,12 +2,12 @@
 //! slots (normal, damping, sliding, rolling, twisting), validated against the material.
 
 use super::input::{join, non_negative, positive, Ctx};
-use crate::contact::normal::SpecReader;
+use crate::contact::spec::SpecReader;
 use crate::contact::{
     ContactModel, Damping, Detach, Normal, Rolling, Sliding, TwistShear, Twisting,
 };
 use crate::error::{Error, Result};
-use crate::material::{Material, PairProperties};
+use crate::material::Material;
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -149,38 +149,10 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "damping")? {
         let p = "model.damping";
-        let kind = c.kind(p, t, &["none", "viscoelastic", "constant"])?;
-        model.damping = match kind {
-            "none" => {
-                c.known(p, t, &["kind"])?;
-                Damping::None
-            }
-            "viscoelastic" => {
-                c.known(p, t, &["kind", "eta", "t_vis"])?;
-                let eta = c.f64_in(p, t, "eta", non_negative, ">= 0 kg/(m s)")?;
-                let t_vis = c.f64_in(p, t, "t_vis", non_negative, ">= 0 s")?;
-                let pp = PairProperties::same(material);
-                let eta = match (eta, t_vis) {
-                    (Some(e), None) => e,
-                    (None, Some(tv)) => {
-                        Damping::eta_from_t_vis(tv, pp.effective_modulus, material.poisson_ratio)
-                    }
-                    _ => {
-                        return Err(c.value_err(
-                            p,
-                            "give exactly one of `eta` and `t_vis`",
-                            "eta (kg/(m s)) or t_vis (s; eta = 2 t_vis E*/nu^2)",
-                        ))
-                    }
-                };
-                Damping::Viscoelastic { eta }
-            }
-            _ => {
-                c.known(p, t, &["kind", "coefficient"])?;
-                let coefficient = c.f64_req(p, t, "coefficient", non_negative, ">= 0 kg/s")?;
-                Damping::Constant { coefficient }
-            }
-        };
+        let kind = c.kind(p, t, Damping::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.damping = Damping::parse(kind, &reader, material)
+            .expect("`kind` was checked against Damping::KINDS")?;
     }
     if let Some(t) = c.table("model", m, "sliding")? {
         let p = "model.sliding";
