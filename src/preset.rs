@@ -1,8 +1,8 @@
 //! Model presets: a material plus a filled contact model, every value overridable in a scene.
 
 use crate::contact::{
-    ContactModel, Damping, Detach, JkrNormal, Normal, Rolling, Sliding, TwistShear, Twisting,
-    ViscoelasticDamping,
+    ContactModel, Damping, Detach, JkrNormal, MarshallTwisting, Normal, Rolling, Sliding,
+    TwistShear, Twisting, ViscoelasticDamping, WadaTwisting,
 };
 use crate::material::{Material, PairProperties};
 
@@ -63,10 +63,10 @@ fn seizinger_model(material: &Material) -> ContactModel {
         }),
         sliding: Some(Sliding::Wada { modifier: 2.5 }),
         rolling: Some(Rolling::Wada { modifier: 8.0 }),
-        twisting: Some(Twisting::Wada {
+        twisting: Some(Twisting::Wada(WadaTwisting {
             modifier: 1.0,
             shear: TwistShear::Reduced,
-        }),
+        })),
     }
 }
 
@@ -99,7 +99,7 @@ fn lammps_model(material: &Material) -> ContactModel {
             damping: 0.0,
             friction: 2.0 * material.critical_rolling / p.reduced_radius,
         }),
-        twisting: Some(Twisting::Marshall),
+        twisting: Some(Twisting::Marshall(MarshallTwisting)),
     }
 }
 

@@ -251,10 +251,12 @@ mod tests {
             (crate::contact::TwistShear::Full, 2.25e-13),
         ] {
             let mut model = ContactModel::jkr(Detach::Displacement);
-            model.twisting = Some(crate::contact::Twisting::Wada {
-                modifier: 1.0,
-                shear,
-            });
+            model.twisting = Some(crate::contact::Twisting::Wada(
+                crate::contact::WadaTwisting {
+                    modifier: 1.0,
+                    shear,
+                },
+            ));
             let p = PairParams::new(props, 0.17, &model);
             let k = p.wada.twisting_stiffness;
             assert!((k / want - 1.0).abs() < 0.01, "{shear:?}: {k}");

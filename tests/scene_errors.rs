@@ -106,6 +106,15 @@ fn every_error_class_has_a_clear_message() {
             "damping_without_coefficient.toml",
             &["`model.damping.coefficient`", "missing", ">= 0 kg/s"],
         ),
+        // issue 11: the twisting slot is parsed by its registered laws (`Twisting::KINDS`)
+        (
+            "unknown_twisting_kind.toml",
+            &[
+                "`model.twisting.kind`",
+                "unknown kind `spiral`",
+                "none, wada, marshall, sds",
+            ],
+        ),
         (
             "marshall_without_mindlin.toml",
             &["`model.twisting`", "mindlin"],

@@ -1,15 +1,15 @@
 //! Per-contact kernel pieces shared by the force pass: the history views of a contact and the
-//! dispatch to the tangential slots. Branches only on run-constant values. (The normal slot is
-//! [`super::normal::NormalModel`], called by the force pass monomorphised per law.)
+//! dispatch to the tangential slots. Branches only on run-constant values. (The normal, damping
+//! and twisting slots are traits, called by the force pass monomorphised per law.)
 
 use super::lammps_tangential::{self, LammpsSlots};
 use super::liggghts::{self, LiggghtsSlots};
 use super::normal::NormalState;
+use super::twisting::{TwistFamily, TwistInput, TwistingModel};
 use super::wada::{self, WadaSlots};
 pub use super::NormalResult;
 use super::{
     ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Rolling, Sliding,
-    Twisting,
 };
 
 /// Per-contact history entries of the enabled slots (None for an empty slot).
@@ -44,7 +44,9 @@ impl TangentialPlan {
         let wada = WadaSlots {
             sliding: matches!(model.sliding, Some(Sliding::Wada { .. })),
             rolling: matches!(model.rolling, Some(Rolling::Wada { .. })),
-            twisting: matches!(model.twisting, Some(Twisting::Wada { .. })),
+            twisting: model
+                .twisting
+                .is_some_and(|t| t.family() == TwistFamily::Wada),
         };
         let lammps = LammpsSlots::from_model(model);
         let liggghts = LiggghtsSlots::from_model(model);
@@ -65,35 +67,19 @@ impl TangentialPlan {
     }
 }
 
-/// Tangential slots of one live contact: adds forces/torques, fills `energy`. `pull_off_force`
-/// is the normal law's ([`super::NormalModel::pull_off_force`], N), used by the LAMMPS critical
-/// friction force.
-#[inline]
-pub fn tangential(
-    model: &ContactModel,
-    p: &PairParams,
-    pull_off_force: f64,
-    kin: &ContactKinematics,
-    hist: HistoryRefs<'_>,
-    forces: &mut ContactForces,
-    energy: &mut ContactEnergy,
-) {
-    tangential_planned(
-        &TangentialPlan::new(model),
-        p,
-        pull_off_force,
-        kin,
-        hist,
-        forces,
-        energy,
-    )
-}
-
-/// [`tangential`] with the slots resolved beforehand.
+/// The tangential slots of one live contact, read from the plan (run-constant branches), with
+/// the twisting law `Tw` static (its pair constants `twisting_pair`; [`super::NoTwisting`] for
+/// none): adds forces/torques, fills `energy`. `pull_off_force` is the normal law's
+/// ([`super::NormalModel::pull_off_force`], N), used by the LAMMPS critical friction force. The
+/// order is the families': Wada springs, Wada twisting, then the LIGGGHTS or LAMMPS slots (the
+/// LAMMPS pass evaluates a LAMMPS-family twisting law last).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn tangential_planned(
+pub fn tangential_planned<Tw: TwistingModel>(
     plan: &TangentialPlan,
     p: &PairParams,
+    twisting: &Tw,
+    twisting_pair: &Tw::Pair,
     pull_off_force: f64,
     kin: &ContactKinematics,
     hist: HistoryRefs<'_>,
@@ -109,7 +95,7 @@ pub fn tangential_planned(
         rolling,
         normal: _,
     } = hist;
-    let (wada_twist, lammps_twist) = if slots.twisting {
+    let (wada_twist, lammps_twist) = if Tw::WADA_FAMILY {
         (twist, None)
     } else {
         (None, twist)
@@ -122,14 +108,19 @@ pub fn tangential_planned(
             kin,
             pointer_i,
             pointer_j,
-            wada_twist,
             forces,
             energy,
         );
     }
+    if Tw::ACTIVE && Tw::WADA_FAMILY {
+        if let Some(phi) = wada_twist {
+            let input = TwistInput::default();
+            twisting.evaluate(twisting_pair, p, kin, &input, phi, forces, energy);
+        }
+    }
     if plan.any_liggghts {
         // the LIGGGHTS family owns the sliding/rolling arrays of its slots (validated: never
-        // together with mindlin/sds)
+        // together with mindlin/sds, nor with a twisting slot)
         liggghts::evaluate(
             &plan.liggghts,
             &p.props,
@@ -142,11 +133,13 @@ pub fn tangential_planned(
     } else if plan.any_lammps {
         lammps_tangential::evaluate(
             &plan.lammps,
-            &p.props,
+            p,
             pull_off_force,
             kin,
             sliding,
             rolling,
+            twisting,
+            twisting_pair,
             lammps_twist,
             forces,
             energy,

@@ -71,8 +71,10 @@
 
 use nalgebra::Vector3;
 
+use super::twisting::{TwistFamily, TwistInput, TwistingModel};
 use super::{
-    ContactEnergy, ContactForces, ContactKinematics, ContactModel, Rolling, Sliding, Twisting,
+    ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Rolling, Sliding,
+    Twisting,
 };
 use crate::material::PairProperties;
 
@@ -95,9 +97,7 @@ impl LammpsSlots {
                 .sliding
                 .filter(|s| matches!(s, Sliding::Mindlin { .. })),
             rolling: model.rolling.filter(|r| matches!(r, Rolling::Sds { .. })),
-            twisting: model
-                .twisting
-                .filter(|t| matches!(t, Twisting::Marshall | Twisting::Sds { .. })),
+            twisting: model.twisting.filter(|t| t.family() == TwistFamily::Lammps),
         }
     }
 
@@ -105,10 +105,9 @@ impl LammpsSlots {
     pub fn is_empty(&self) -> bool {
         let s = matches!(self.sliding, Some(Sliding::Mindlin { .. }));
         let r = matches!(self.rolling, Some(Rolling::Sds { .. }));
-        let t = matches!(
-            self.twisting,
-            Some(Twisting::Marshall | Twisting::Sds { .. })
-        );
+        let t = self
+            .twisting
+            .is_some_and(|t| t.family() == TwistFamily::Lammps);
         !(s || r || t)
     }
 }
@@ -260,24 +259,31 @@ fn previous_contact_radius(
 }
 
 /// One step for a live contact. `pull_off_force` is F_c = 3πγR for JKR, 0.0 for non-adhesive
-/// normals. `props` gives G* etc. Histories are Some exactly when the corresponding slot is
-/// enabled (twist is shared by marshall and sds twisting). Forces and torques are ADDED to
-/// `forces` (force on j = −force_i, applied by the caller; torque_j is what LAMMPS applies to j
-/// with its own arm r_j − δ/2); energies are ADDED to `energy` as in the module doc.
-/// `kin.dt == 0.0` is the LAMMPS setup call (no history update).
+/// normals. `shared` gives G* etc. Histories are Some exactly when the corresponding slot is
+/// enabled. The twisting law `twisting` (with its pair constants `twisting_pair`) is evaluated
+/// last, with the critical normal force, the previous contact radius and the mindlin
+/// coefficients ([`TwistInput`]), when it is of the LAMMPS family and `twist_history` is given.
+/// Forces and torques are ADDED to `forces` (force on j = −force_i, applied by the caller;
+/// torque_j is what LAMMPS applies to j with its own arm r_j − δ/2); energies are ADDED to
+/// `energy` as in the module doc. `kin.dt == 0.0` is the LAMMPS setup call (no history update).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn evaluate(
+pub fn evaluate<Tw: TwistingModel>(
     slots: &LammpsSlots,
-    props: &PairProperties,
+    shared: &PairParams,
     pull_off_force: f64,
     kin: &ContactKinematics,
     sliding_history: Option<&mut Vector3<f64>>,
     rolling_history: Option<&mut Vector3<f64>>,
+    twisting: &Tw,
+    twisting_pair: &Tw::Pair,
     twist_history: Option<&mut f64>,
     forces: &mut ContactForces,
     energy: &mut ContactEnergy,
 ) {
+    let props = &shared.props;
+    // (a Wada-family twisting law is evaluated by the Wada pass)
+    let lammps_twist = Tw::ACTIVE && !Tw::WADA_FAMILY;
     let n = kin.normal;
     let dt = kin.dt;
     let a = kin.contact_radius;
@@ -304,14 +310,14 @@ pub fn evaluate(
         )),
         _ => None,
     };
-    let marshall = matches!(slots.twisting, Some(Twisting::Marshall));
+    let twist_needs_prev = lammps_twist && Tw::NEEDS_PREVIOUS_RADIUS;
 
     // Previous contact radius: only the a-dependent springs with a non-zero history need it.
     let need_prev = (mindlin.is_some()
         && sliding_history
             .as_deref()
             .is_some_and(|x| x.norm_squared() != 0.0))
-        || (marshall && twist_history.as_deref().is_some_and(|&p| p != 0.0));
+        || (twist_needs_prev && twist_history.as_deref().is_some_and(|&p| p != 0.0));
     let a_prev = if !need_prev || dt == 0.0 {
         a
     } else if let Some(a_prev) = kin.previous_contact_radius {
@@ -391,65 +397,92 @@ pub fn evaluate(
         energy.stored += step.stored;
     }
 
-    // ---- twisting: marshall or sds ----
-    // (marshall without a mindlin slot is refused by ContactModel::validate; it is skipped here)
-    let twist_coeffs = match slots.twisting {
-        Some(Twisting::Marshall) => mindlin.map(|(k_t, eta_t, mu_s)| {
-            // k_twist = ½(k_t a)a², γ_twist = ½γ_t a², μ_twist = (2/3) a μ_s
-            let k_s = k_t * a;
-            let k_s_prev = k_t * a_prev;
-            (
-                0.5 * k_s * a * a,
-                0.5 * k_s_prev * a_prev * a_prev,
-                0.5 * eta_t * a * a,
-                2.0 / 3.0 * a * mu_s,
-            )
-        }),
-        Some(Twisting::Sds {
-            stiffness,
-            damping,
-            friction,
-        }) => Some((stiffness, stiffness, damping, friction)),
-        _ => None,
-    };
-    if let (Some((k, k_prev, gamma, mu)), Some(phi)) = (twist_coeffs, twist_history) {
-        let rate = omega_rel.dot(&n);
-        let phi0 = *phi;
-        if dt != 0.0 {
-            *phi += rate * dt;
-        }
-        let phi1 = *phi;
-        let trial = -k * phi1 - gamma * rate;
-        let m_crit = mu * f_ncrit;
-        let torque = if trial.abs() > m_crit {
-            // sign of the twist RATE, not of the torque (source); zero rate gives zero torque
-            let sign = if rate > 0.0 {
-                1.0
-            } else if rate < 0.0 {
-                -1.0
-            } else {
-                0.0
+    // ---- twisting: the model's LAMMPS-family law (marshall, sds) ----
+    if lammps_twist {
+        if let Some(phi) = twist_history {
+            let input = TwistInput {
+                critical_normal_force: f_ncrit,
+                previous_contact_radius: a_prev,
+                mindlin,
             };
-            *phi = (m_crit * sign - gamma * rate) / k;
-            -m_crit * sign
-        } else {
-            trial
-        };
-        let phin = *phi;
-        forces.torque_i += torque * n;
-        forces.torque_j -= torque * n;
-        let cap_loss = 0.5 * k * (phi1 - phin) * (phi0 + phin);
-        let damp_loss = -(torque + k * phin) * rate * dt;
-        energy.twisting += cap_loss + damp_loss;
-        energy.stiffness_change += 0.5 * (k_prev - k) * phi0 * phi1;
-        energy.stored += 0.5 * k * phin * phin;
+            twisting.evaluate(twisting_pair, shared, kin, &input, phi, forces, energy);
+        }
     }
+}
+
+/// Coefficients of one step of the LAMMPS twisting spring-dashpot-slider (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwistCoefficients {
+    /// Current stiffness k (N m/rad).
+    pub stiffness: f64,
+    /// Stiffness of the previous step k₀ (N m/rad), for the stiffness-change booking.
+    pub previous_stiffness: f64,
+    /// Damping γ (N m s/rad).
+    pub damping: f64,
+    /// Friction μ (m): the torque cap is μ F_n,crit.
+    pub friction: f64,
+}
+
+/// One step of the LAMMPS twisting spring (`twisting marshall` and `twisting sds`): increment
+/// the twist by `Ω_t dt` (no projection; none at set-up, `kin.dt == 0`), trial torque
+/// `−kφ − γΩ_t`, reset to the cap with the sign of the twist RATE (module doc), torques ∓M n on
+/// i and j; energies booked as in the module doc. `f_ncrit` is the critical normal force (N).
+#[inline(always)]
+pub fn twist_spring(
+    c: TwistCoefficients,
+    f_ncrit: f64,
+    kin: &ContactKinematics,
+    phi: &mut f64,
+    forces: &mut ContactForces,
+    energy: &mut ContactEnergy,
+) {
+    let TwistCoefficients {
+        stiffness: k,
+        previous_stiffness: k_prev,
+        damping: gamma,
+        friction: mu,
+    } = c;
+    let n = kin.normal;
+    let dt = kin.dt;
+    let omega_rel = kin.omega_i - kin.omega_j;
+    let rate = omega_rel.dot(&n);
+    let phi0 = *phi;
+    if dt != 0.0 {
+        *phi += rate * dt;
+    }
+    let phi1 = *phi;
+    let trial = -k * phi1 - gamma * rate;
+    let m_crit = mu * f_ncrit;
+    let torque = if trial.abs() > m_crit {
+        // sign of the twist RATE, not of the torque (source); zero rate gives zero torque
+        let sign = if rate > 0.0 {
+            1.0
+        } else if rate < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        *phi = (m_crit * sign - gamma * rate) / k;
+        -m_crit * sign
+    } else {
+        trial
+    };
+    let phin = *phi;
+    forces.torque_i += torque * n;
+    forces.torque_j -= torque * n;
+    let cap_loss = 0.5 * k * (phi1 - phin) * (phi0 + phin);
+    let damp_loss = -(torque + k * phin) * rate * dt;
+    energy.twisting += cap_loss + damp_loss;
+    energy.stiffness_change += 0.5 * (k_prev - k) * phi0 * phi1;
+    energy.stored += 0.5 * k * phin * phin;
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{Damping, Detach, Jkr};
+    use crate::contact::{
+        ContactModel, Damping, Detach, Jkr, MarshallTwisting, NoTwisting, PairParams, SdsTwisting,
+    };
     use crate::material::Material;
     use nalgebra::Matrix3;
 
@@ -518,17 +551,17 @@ mod tests {
     ) -> (ContactForces, ContactEnergy) {
         let mut f = ContactForces::default();
         let mut e = ContactEnergy::default();
-        evaluate(
-            slots,
-            p,
-            fc,
-            k,
-            Some(&mut h.s),
-            Some(&mut h.r),
-            Some(&mut h.t),
-            &mut f,
-            &mut e,
-        );
+        // (only the properties of the shared constants are read)
+        let shared = PairParams::new(*p, 0.17, &ContactModel::jkr(Detach::Force));
+        let (hs, hr, ht) = (Some(&mut h.s), Some(&mut h.r), Some(&mut h.t));
+        let (f_, e_) = (&mut f, &mut e);
+        match slots.twisting {
+            Some(Twisting::Marshall(m)) => {
+                evaluate(slots, &shared, fc, k, hs, hr, &m, &(), ht, f_, e_)
+            }
+            Some(Twisting::Sds(m)) => evaluate(slots, &shared, fc, k, hs, hr, &m, &(), ht, f_, e_),
+            _ => evaluate(slots, &shared, fc, k, hs, hr, &NoTwisting, &(), ht, f_, e_),
+        }
         (f, e)
     }
 
@@ -647,12 +680,12 @@ mod tests {
         let steps = 30;
         let phi = 2.0 * w * steps as f64 * DT;
         for twisting in [
-            Twisting::Marshall,
-            Twisting::Sds {
+            Twisting::Marshall(MarshallTwisting),
+            Twisting::Sds(SdsTwisting {
                 stiffness: 5e-14,
                 damping: 0.0,
                 friction: 3e-9,
-            },
+            }),
         ] {
             let slots = LammpsSlots {
                 sliding: Some(mindlin(0.0, 0.5)),
@@ -670,8 +703,10 @@ mod tests {
             assert!(rel(h.t, phi) < 1e-12);
             let a = k.contact_radius;
             let k_tw = match twisting {
-                Twisting::Marshall => 0.5 * (8.0 * p.effective_shear_modulus * a) * a * a,
-                Twisting::Sds { stiffness, .. } => stiffness,
+                Twisting::Marshall(MarshallTwisting) => {
+                    0.5 * (8.0 * p.effective_shear_modulus * a) * a * a
+                }
+                Twisting::Sds(SdsTwisting { stiffness, .. }) => stiffness,
                 _ => unreachable!(),
             };
             let ti = -k_tw * phi * n;
@@ -783,12 +818,12 @@ mod tests {
         let fc = j.pull_off_force;
         let overlap = 2.0 * j.equilibrium_overlap;
         for twisting in [
-            Twisting::Marshall,
-            Twisting::Sds {
+            Twisting::Marshall(MarshallTwisting),
+            Twisting::Sds(SdsTwisting {
                 stiffness: 5e-14,
                 damping: 1e-21,
                 friction: 3e-9,
-            },
+            }),
         ] {
             let slots = LammpsSlots {
                 sliding: Some(mindlin(ratio, mu)),
@@ -804,7 +839,7 @@ mod tests {
                 let a = k.contact_radius;
                 let fncrit = (k.normal_elastic_force + 2.0 * fc).abs();
                 let (k_tw, g_tw, m_crit) = match twisting {
-                    Twisting::Marshall => {
+                    Twisting::Marshall(MarshallTwisting) => {
                         let kt = 8.0 * p.effective_shear_modulus * a;
                         (
                             0.5 * kt * a * a,
@@ -812,11 +847,11 @@ mod tests {
                             2.0 / 3.0 * a * mu * fncrit,
                         )
                     }
-                    Twisting::Sds {
+                    Twisting::Sds(SdsTwisting {
                         stiffness,
                         damping,
                         friction,
-                    } => (stiffness, damping, friction * fncrit),
+                    }) => (stiffness, damping, friction * fncrit),
                     _ => unreachable!(),
                 };
                 let mut h = Hist::default();
@@ -835,15 +870,15 @@ mod tests {
                 let a0 = k0.contact_radius;
                 let fncrit0 = (k0.normal_elastic_force + 2.0 * fc).abs();
                 let (k_tw0, m_crit0) = match twisting {
-                    Twisting::Marshall => (
+                    Twisting::Marshall(MarshallTwisting) => (
                         0.5 * 8.0 * p.effective_shear_modulus * a0 * a0 * a0,
                         2.0 / 3.0 * a0 * mu * fncrit0,
                     ),
-                    Twisting::Sds {
+                    Twisting::Sds(SdsTwisting {
                         stiffness,
                         friction,
                         ..
-                    } => (stiffness, friction * fncrit0),
+                    }) => (stiffness, friction * fncrit0),
                     _ => unreachable!(),
                 };
                 assert!(
@@ -868,11 +903,11 @@ mod tests {
         let slots = LammpsSlots {
             sliding: None,
             rolling: None,
-            twisting: Some(Twisting::Sds {
+            twisting: Some(Twisting::Sds(SdsTwisting {
                 stiffness: k_tw,
                 damping: 0.0,
                 friction: mu_tw,
-            }),
+            })),
         };
         let mut k = kin(&p, &j, j.equilibrium_overlap, n);
         k.omega_i = 1.0 * n; // small positive rate
@@ -1095,12 +1130,12 @@ mod tests {
             };
             if let Some(Sliding::Mindlin { friction, .. }) = slots.sliding {
                 caps[0] += (f.force_i.norm() >= friction * fncrit * (1.0 - 1e-9)) as usize;
-                if let Some(Twisting::Marshall) = slots.twisting {
+                if let Some(Twisting::Marshall(MarshallTwisting)) = slots.twisting {
                     let m = f.torque_i.dot(&k.normal).abs();
                     caps[2] += (m >= 2.0 / 3.0 * a * friction * fncrit * (1.0 - 1e-9)) as usize;
                 }
             }
-            if let Some(Twisting::Sds { friction, .. }) = slots.twisting {
+            if let Some(Twisting::Sds(SdsTwisting { friction, .. })) = slots.twisting {
                 caps[2] +=
                     (f.torque_i.dot(&k.normal).abs() >= friction * fncrit * (1.0 - 1e-9)) as usize;
             }
@@ -1158,7 +1193,7 @@ mod tests {
     fn energy_back_and_forth_below_cap_is_exact() {
         // constant stiffness (no normal motion), no rotation, no damping, below the caps:
         // stored + booked equals the trapezoid work to rounding
-        let slots = all_slots(0.0, 0.5, Twisting::Marshall, 0.0);
+        let slots = all_slots(0.0, 0.5, Twisting::Marshall(MarshallTwisting), 0.0);
         let run = energy_run(&slots, 0.0, 1e-10, 1e-7, 2e-11, 0.0, 0.0, 0.0, false);
         let (res, stored, diss) = (run.residual, run.stored, run.dissipated);
         assert_eq!(run.caps, [0, 0, 0]);
@@ -1177,16 +1212,16 @@ mod tests {
     #[test]
     fn energy_with_caps_damping_stiffness_change_and_spin_converges() {
         for (twisting, hertz) in [
-            (Twisting::Marshall, false),
+            (Twisting::Marshall(MarshallTwisting), false),
             (
-                Twisting::Sds {
+                Twisting::Sds(SdsTwisting {
                     stiffness: 5e-14,
                     damping: 1e-21,
                     friction: 3e-9,
-                },
+                }),
                 false,
             ),
-            (Twisting::Marshall, true),
+            (Twisting::Marshall(MarshallTwisting), true),
         ] {
             let slots = all_slots(0.5, 0.3, twisting, 1e-9);
             let run = |dt: f64| energy_run(&slots, 1e-7, dt, 6e-8, 3e-10, 2e-11, 3e5, 2e3, hertz);
@@ -1213,12 +1248,12 @@ mod tests {
     #[test]
     fn energy_undamped_with_caps_is_nearly_exact() {
         for twisting in [
-            Twisting::Marshall,
-            Twisting::Sds {
+            Twisting::Marshall(MarshallTwisting),
+            Twisting::Sds(SdsTwisting {
                 stiffness: 5e-14,
                 damping: 0.0,
                 friction: 3e-9,
-            },
+            }),
         ] {
             let slots = all_slots(0.0, 0.3, twisting, 0.0);
             let run = |dt: f64| energy_run(&slots, 0.0, dt, 6e-8, 3e-10, 2e-11, 3e5, 2e3, false);
@@ -1236,11 +1271,11 @@ mod tests {
         let slots = LammpsSlots {
             sliding: None,
             rolling: None,
-            twisting: Some(Twisting::Sds {
+            twisting: Some(Twisting::Sds(SdsTwisting {
                 stiffness: 5e-14,
                 damping: 0.0,
                 friction: 3e-9,
-            }),
+            })),
         };
         let e = energy_run(&slots, 0.0, 2e-11, 6e-8, 3e-10, 2e-11, 3e5, 2e3, false);
         assert!(e.caps[2] > 100);
@@ -1262,11 +1297,11 @@ mod tests {
             damping: 0.0,
             friction: 0.1,
         });
-        m.twisting = Some(Twisting::Marshall);
+        m.twisting = Some(Twisting::Marshall(MarshallTwisting));
         let s = LammpsSlots::from_model(&m);
         assert_eq!(s.sliding, None);
         assert!(matches!(s.rolling, Some(Rolling::Sds { .. })));
-        assert_eq!(s.twisting, Some(Twisting::Marshall));
+        assert_eq!(s.twisting, Some(Twisting::Marshall(MarshallTwisting)));
         assert!(!s.is_empty());
         m.rolling = None;
         m.twisting = None;

@@ -1,10 +1,13 @@
 //! Contact model: one slot per effect (normal, damping, sliding, rolling, twisting).
 //!
 //! A slot left empty is not computed and holds no history. The spec ([`ContactModel`]) is
-//! resolved once per run over the particle types ([`ResolvedModel`]) and validated. The normal
-//! and damping slots are one trait each ([`NormalModel`], [`DampingModel`]: one module per law,
-//! registered in [`normal`] and [`damping`]); the force kernel is monomorphised per law. The
-//! tangential slots are run-constant enums. There is no dynamic dispatch per contact. This module imports nothing from the engine.
+//! resolved once per run over the particle types ([`ResolvedModel`]) and validated. The normal,
+//! damping and twisting slots are one trait each ([`NormalModel`], [`DampingModel`],
+//! [`TwistingModel`]: one module per law, registered in [`normal`], [`damping`] and
+//! [`twisting`]); the force kernel is monomorphised per law. The sliding and rolling slots are
+//! run-constant enums evaluated by their families ([`wada`], [`lammps_tangential`],
+//! [`liggghts`]). There is no dynamic dispatch per contact. This module imports nothing from
+//! the engine.
 
 pub mod damping;
 pub mod history;
@@ -16,6 +19,7 @@ pub mod normal;
 pub mod resolved;
 pub mod spec;
 pub mod thornton_ning;
+pub mod twisting;
 pub mod wada;
 
 use nalgebra::{Matrix3, Vector3};
@@ -30,20 +34,12 @@ pub use normal::hertz::{self, Hertz, HertzNormal};
 pub use normal::{Normal, NormalModel, NormalPairs, NormalResult, NormalState};
 pub use resolved::{ParticleType, ResolvedModel};
 pub use thornton_ning::{ThorntonNing, TnNormal, TnState, TnVariant, YieldLimit};
+pub use twisting::{
+    MarshallTwisting, NoTwisting, SdsTwisting, TwistShear, Twisting, TwistingModel, TwistingPairs,
+    WadaTwisting,
+};
 
 use crate::material::{Material, PairProperties};
-
-/// Which shear modulus enters the Wada twisting stiffness `k_t = m_t (16/3) G_t a0³`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TwistShear {
-    /// G* (the original Seizinger code; default).
-    Reduced,
-    /// G/2.
-    Half,
-    /// G.
-    Full,
-}
 
 /// Sliding slot.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -103,30 +99,6 @@ pub enum Rolling {
     },
 }
 
-/// Twisting slot.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Twisting {
-    /// Wada twisting, `k_t = m_t (16/3) G_t a0³`, `φ_crit = 1/(16π)`.
-    Wada {
-        /// Stiffness modifier m_t.
-        modifier: f64,
-        /// Shear modulus choice.
-        shear: TwistShear,
-    },
-    /// LAMMPS `twisting marshall` (coefficients from the mindlin slot).
-    Marshall,
-    /// LAMMPS `twisting sds`.
-    Sds {
-        /// k_twist (N m/rad).
-        stiffness: f64,
-        /// γ_twist (N m s/rad).
-        damping: f64,
-        /// μ_twist (m).
-        friction: f64,
-    },
-}
-
 /// The contact model of a run: one slot per effect.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ContactModel {
@@ -175,13 +147,8 @@ impl ContactModel {
 
     /// Check slot combinations; returns (slot, message) of the first problem.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
-        if let Some(Twisting::Marshall) = self.twisting {
-            if !matches!(self.sliding, Some(Sliding::Mindlin { .. })) {
-                return Err((
-                    "twisting",
-                    "`marshall` takes its coefficients from the sliding slot and needs sliding = `mindlin`".into(),
-                ));
-            }
+        if let Some(t) = self.twisting {
+            t.validate(self).map_err(|m| ("twisting", m))?;
         }
         self.normal.validate(self)?;
         self.validate_liggghts_family()?;
@@ -232,22 +199,6 @@ impl ContactModel {
                 return Err((
                     "rolling",
                     "stiffness must be > 0 N/m, damping >= 0 N s/m, friction >= 0".into(),
-                ))
-            }
-            _ => {}
-        }
-        match self.twisting {
-            Some(Twisting::Wada { modifier, .. }) if !pos(modifier) => {
-                return Err(("twisting", format!("modifier = {modifier} must be > 0")))
-            }
-            Some(Twisting::Sds {
-                stiffness,
-                damping,
-                friction,
-            }) if !(pos(stiffness) && nonneg(damping) && nonneg(friction)) => {
-                return Err((
-                    "twisting",
-                    "stiffness must be > 0 N m/rad, damping >= 0 N m s/rad, friction >= 0 m".into(),
                 ))
             }
             _ => {}
@@ -363,7 +314,7 @@ impl PairParams {
             _ => 1.0,
         };
         let (m_t, shear) = match model.twisting {
-            Some(Twisting::Wada { modifier, shear }) => (modifier, shear),
+            Some(Twisting::Wada(WadaTwisting { modifier, shear })) => (modifier, shear),
             _ => (1.0, TwistShear::Reduced),
         };
         let g_t = match shear {

@@ -6,7 +6,8 @@
 
 use super::damping::DampingPairs;
 use super::normal::{NormalModel, NormalPairs, NormalVisitor};
-use super::{ContactModel, HistoryLayout, PairParams, Rolling, Sliding, Twisting};
+use super::twisting::{Twisting, TwistingPairs};
+use super::{ContactModel, HistoryLayout, PairParams, Rolling, Sliding};
 use crate::material::{Material, PairProperties};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -109,6 +110,8 @@ pub struct ResolvedModel {
     pub normal: NormalPairs,
     /// The damping law and its pair-type table (same indexing).
     pub damping: DampingPairs,
+    /// The twisting law (or the empty slot) and its pair-type table (same indexing).
+    pub twisting: TwistingPairs,
 }
 
 /// Per-pair-type normal quantities (reference stiffness and radius, break distance, ...).
@@ -190,6 +193,7 @@ impl ResolvedModel {
         }
         let normal = spec.normal.resolve(&pairs);
         let damping = spec.damping.resolve(&pairs);
+        let twisting = Twisting::resolve(spec.twisting, &pairs);
         ResolvedModel {
             spec,
             materials,
@@ -197,6 +201,7 @@ impl ResolvedModel {
             pairs,
             normal,
             damping,
+            twisting,
         }
     }
 
@@ -342,22 +347,10 @@ impl ResolvedModel {
                 };
                 two_pi * (inertia / (2.0 * k_r * r * r)).sqrt()
             });
-        let twisting = model.twisting.map(|t| {
-            let k_t = match t {
-                Twisting::Wada { .. } => p.wada.twisting_stiffness,
-                Twisting::Marshall => {
-                    let k_s = match model.sliding {
-                        Some(Sliding::Mindlin {
-                            stiffness: Some(k), ..
-                        }) => k * a_ref,
-                        _ => 8.0 * p.props.effective_shear_modulus * a_ref,
-                    };
-                    0.5 * k_s * a_ref * a_ref
-                }
-                Twisting::Sds { stiffness, .. } => stiffness,
-            };
-            two_pi * (inertia / (2.0 * k_t)).sqrt()
-        });
+        let twisting = self
+            .twisting
+            .reference(k, p, a_ref, model)
+            .map(|(k_t, _)| two_pi * (inertia / (2.0 * k_t)).sqrt());
         Periods {
             normal: two_pi * (m_red / k_n).sqrt(),
             sliding,
@@ -397,8 +390,13 @@ impl ResolvedModel {
             (Some(Rolling::Sds { damping, .. }), Some(t)) => damping * r * r / (inertia * omega(t)),
             _ => 0.0,
         };
-        let twisting = match (model.twisting, per.twisting) {
-            (Some(Twisting::Sds { damping, .. }), Some(t)) => damping / (inertia * omega(t)),
+        let twisting = match (
+            self.twisting
+                .reference(k, p, self.reference_radius(k), model),
+            per.twisting,
+        ) {
+            // (the damping of the twisting laws does not depend on the contact radius)
+            (Some((_, gamma)), Some(t)) if gamma != 0.0 => gamma / (inertia * omega(t)),
             _ => 0.0,
         };
         DampingRatios {
@@ -513,6 +511,31 @@ mod tests {
         let c = 24.05 * (DAMPING_RADIUS_FACTOR * r.reference_radius(0));
         let want = c / (2.0 * r.pairs[0].props.reduced_mass * (2.0 * PI / per.normal));
         assert_eq!(z.normal.to_bits(), want.to_bits());
+    }
+
+    /// The twisting law is resolved through its registry: the period and the damping ratio of
+    /// the twisting mode are the law's (`sds`: k_twist and γ_twist), none for the empty slot.
+    #[test]
+    fn twisting_through_the_registry() {
+        let mut spec = ContactModel::jkr(Detach::Displacement);
+        let r = ResolvedModel::single(Material::SILICA, spec);
+        assert_eq!(r.periods(0, 0).twisting, None);
+        let (k, g) = (2e-15, 1e-25);
+        spec.twisting = Some(crate::contact::Twisting::Sds(crate::contact::SdsTwisting {
+            stiffness: k,
+            damping: g,
+            friction: 0.1,
+        }));
+        let r = ResolvedModel::single(Material::SILICA, spec);
+        let (mass, inertia) = r.lighter(0, 0);
+        let per = r.periods(0, 0);
+        let t = 2.0 * PI * (inertia / (2.0 * k)).sqrt();
+        assert_eq!(per.twisting.map(f64::to_bits), Some(t.to_bits()));
+        let z = r.damping_ratios_with(0, mass, inertia, &per);
+        assert_eq!(
+            z.twisting.to_bits(),
+            (g / (inertia * (2.0 * PI / t))).to_bits()
+        );
     }
 
     /// Hertz, registered as one module: no break distance, the tangent-stiffness period.

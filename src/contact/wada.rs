@@ -101,11 +101,12 @@ fn to_body(r: &Matrix3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
     r.tr_mul(n)
 }
 
-/// One step of the enabled Wada effects for a live contact, evaluated at x(t+dt) with half-step
-/// angular velocities (kin.omega_*, kin.dt). Pointers are in body frames (updated in place after
-/// readjustment), twist is φ (updated: φ += (ω_i − ω_j)·n_c dt, then clamped symmetric to ±φ_crit).
-/// Adds forces/torques; adds to energy.stored (spring energies ½k_sζ² + ½k_r ξ² + ½k_t φ² AFTER this
-/// step's readjustment) and adds the dissipated energy of this step to energy.sliding/rolling/twisting.
+/// One step of the enabled Wada pointer springs (sliding, rolling) for a live contact, evaluated
+/// at x(t+dt) with half-step angular velocities (kin.omega_*, kin.dt). Pointers are in body
+/// frames (updated in place after readjustment). Adds forces/torques; adds to energy.stored (spring
+/// energies ½k_sζ² + ½k_r ξ² AFTER this step's readjustment) and adds the dissipated energy of this
+/// step to energy.sliding/rolling. (Wada twisting, `slots.twisting`, is its own law,
+/// [`super::twisting::WadaTwisting`], evaluated by the caller right after this.)
 ///
 /// Readjustment order: rolling, then sliding. For r_i ≠ r_j each move leaks into the other
 /// spring: the sliding move changes ξ by `(r_i − r_j)/(2(r_i + r_j))·Δ_s` (at most ½|Δ_s|), the
@@ -124,11 +125,9 @@ pub fn evaluate(
     kin: &ContactKinematics,
     pointer_i: Option<&mut Vector3<f64>>,
     pointer_j: Option<&mut Vector3<f64>>,
-    twist: Option<&mut f64>,
     forces: &mut ContactForces,
     energy: &mut ContactEnergy,
 ) {
-    let n_c = kin.normal;
     let mut stored = 0.0;
 
     if slots.sliding || slots.rolling {
@@ -197,27 +196,13 @@ pub fn evaluate(
         stored += s.energy(c);
     }
 
-    if slots.twisting {
-        let phi = twist.expect("wada: twist is required with twisting");
-        let k = c.twisting_stiffness;
-        let crit = c.twisting_critical;
-        *phi += (kin.omega_i - kin.omega_j).dot(&n_c) * kin.dt;
-        if phi.abs() > crit {
-            energy.twisting += 0.5 * k * (*phi * *phi - crit * crit);
-            *phi = crit.copysign(*phi);
-        }
-        let m_i = (-k * *phi) * n_c;
-        forces.torque_i += m_i;
-        forces.torque_j -= m_i;
-        stored += 0.5 * k * *phi * *phi;
-    }
-
     energy.stored += stored;
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::twisting::{TwistInput, TwistingModel, WadaTwisting};
     use crate::contact::{
         ContactModel, Damping, Detach, JkrNormal, Normal, PairParams, Rolling, Sliding, TwistShear,
         Twisting,
@@ -255,10 +240,10 @@ mod tests {
             damping: Damping::None,
             sliding: Some(Sliding::Wada { modifier: m_s }),
             rolling: Some(Rolling::Wada { modifier: m_r }),
-            twisting: Some(Twisting::Wada {
+            twisting: Some(Twisting::Wada(WadaTwisting {
                 modifier: m_t,
                 shear: TwistShear::Reduced,
-            }),
+            })),
         }
     }
 
@@ -342,11 +327,29 @@ mod tests {
             k,
             Some(&mut a),
             Some(&mut b),
-            Some(&mut t),
             &mut f,
             &mut e,
         );
+        if slots.twisting {
+            wada_twist(p, k, &mut t, &mut f, &mut e);
+        }
         (f, e, (a, b), t)
+    }
+
+    /// The Wada twisting law after the pointer springs (the order of the force pass); its
+    /// constants are the pair's (`p.wada`, modifier already applied).
+    fn wada_twist(
+        p: &PairParams,
+        k: &ContactKinematics,
+        phi: &mut f64,
+        f: &mut ContactForces,
+        e: &mut ContactEnergy,
+    ) {
+        let tw = WadaTwisting {
+            modifier: 1.0,
+            shear: TwistShear::Reduced,
+        };
+        tw.evaluate(&(), p, k, &TwistInput::default(), phi, f, e);
     }
 
     /// Test-side spring energy ½k_r|ξ|² + ½k_s|ζ|², written from the definitions.
@@ -620,17 +623,7 @@ mod tests {
             let (mut a, mut b) = ptr;
             let mut f = ContactForces::default();
             let mut e = ContactEnergy::default();
-            evaluate(
-                ROLL,
-                &w,
-                rr,
-                &k,
-                Some(&mut a),
-                Some(&mut b),
-                None,
-                &mut f,
-                &mut e,
-            );
+            evaluate(ROLL, &w, rr, &k, Some(&mut a), Some(&mut b), &mut f, &mut e);
             ptr = (a, b);
             if e.rolling > 0.0 {
                 let formula = w.rolling_stiffness * w.rolling_critical * (pre - w.rolling_critical);
@@ -676,7 +669,6 @@ mod tests {
                 &k,
                 Some(&mut a),
                 Some(&mut b),
-                None,
                 &mut f,
                 &mut e,
             );
@@ -713,7 +705,7 @@ mod tests {
             let pre = (*phi + angle / n as f64).abs();
             let mut f = ContactForces::default();
             let mut e = ContactEnergy::default();
-            evaluate(TWIST, &w, 0.0, &k, None, None, Some(phi), &mut f, &mut e);
+            wada_twist(p, &k, phi, &mut f, &mut e);
             if e.twisting > 0.0 {
                 let formula =
                     w.twisting_stiffness * w.twisting_critical * (pre - w.twisting_critical);
@@ -837,7 +829,7 @@ mod tests {
         let w_i = Vector3::new(2e-4, 1e-4, 3e-4) / dt;
         let w_j = Vector3::new(-1e-4, 2e-4, -1e-4) / dt;
         let mut ptr = new_pointers(&static_kin(x_i, x_j, r_i, r_j, q_i, q_j));
-        let mut phi = 0.0;
+        let mut phi = 0.0f64;
         let (mut drift, mut res_r, mut res_s) = (0.0f64, 0.0f64, 0.0f64);
         let mut booked = [0usize; 3]; // steps with a readjustment booking per channel
         let mut dissipated = 0.0;
@@ -856,10 +848,10 @@ mod tests {
                 &k,
                 Some(&mut ptr.0),
                 Some(&mut ptr.1),
-                Some(&mut phi),
                 &mut f,
                 &mut e,
             );
+            wada_twist(&p, &k, &mut phi, &mut f, &mut e);
             drift = drift
                 .max((ptr.0.norm() - 1.0).abs())
                 .max((ptr.1.norm() - 1.0).abs());

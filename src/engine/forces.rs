@@ -16,10 +16,13 @@ use crate::channel::{Channel, Channels};
 use crate::contact::damping::{DampingModel, DampingPairs, DampingVisitor};
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::normal::{NormalModel, NormalState, NormalVisitor};
+use crate::contact::twisting::{
+    TwistFamily, TwistInput, TwistingModel, TwistingPairs, TwistingVisitor,
+};
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
     lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, PairParams, Rolling,
-    Sliding, Twisting,
+    Sliding,
 };
 use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
@@ -143,14 +146,10 @@ pub struct PairForce {
 }
 
 /// Shared read-only inputs and per-pair state views of one evaluation (disjoint writes per
-/// chunk), for normal law `N`.
-struct Views<'a, N: NormalModel, D: DampingModel> {
-    /// The normal law and its pair-type table (indexed as `params`).
-    law: &'a N,
-    normal_pairs: &'a [N::Pair],
-    /// The damping law and its pair-type table (indexed as `params`).
-    damping: &'a D,
-    damping_pairs: &'a [D::Pair],
+/// chunk), for normal law `N`, damping law `D` and twisting law `Tw`.
+struct Views<'a, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
+    /// The slot laws and their pair-type tables (indexed as `params`).
+    laws: Laws<'a, N, D, Tw>,
     plan: TangentialPlan,
     params: &'a [PairParams],
     n_types: usize,
@@ -177,7 +176,7 @@ struct Views<'a, N: NormalModel, D: DampingModel> {
     book_events: bool,
 }
 
-impl<N: NormalModel, D: DampingModel> Views<'_, N, D> {
+impl<N: NormalModel, D: DampingModel, Tw: TwistingModel> Views<'_, N, D, Tw> {
     /// Pair-type index of particles i and j.
     #[inline(always)]
     fn pair_type(&self, i: usize, j: usize) -> usize {
@@ -436,8 +435,8 @@ impl Sink for Owner<'_> {
 
 /// Pairs `start..end` with the kernel for the given slot groups; totals into `tot`.
 #[inline(always)]
-fn run_pairs<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
-    v: &Views<'_, N, D>,
+fn run_pairs<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D, Tw>,
     start: usize,
     end: usize,
     tot: &mut StepTotals,
@@ -446,7 +445,7 @@ fn run_pairs<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
     let mut t = StepTotals::empty();
     for k in start..end {
         // SAFETY: the caller owns pairs start..end exclusively.
-        unsafe { pair::<N, D, T, S>(v, k, &mut t, sink) };
+        unsafe { pair::<N, D, Tw, T, S>(v, k, &mut t, sink) };
     }
     *tot = t;
 }
@@ -456,8 +455,8 @@ fn run_pairs<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
 /// # Safety
 /// Range `r` is run by one thread only, and the other ranges only by other calls of this
 /// function with the same views (force and torque zeroed before).
-unsafe fn run_owned<N: NormalModel, D: DampingModel, T: Tangential>(
-    v: &Views<'_, N, D>,
+unsafe fn run_owned<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential>(
+    v: &Views<'_, N, D, Tw>,
     o: OwnerViews<'_>,
     r: usize,
 ) {
@@ -473,14 +472,14 @@ unsafe fn run_owned<N: NormalModel, D: DampingModel, T: Tangential>(
     for c in o.ranges[r]..o.ranges[r + 1] {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, D, T, _>(v, start, end, o.totals.at(c), &mut sink);
+        run_pairs::<N, D, Tw, T, _>(v, start, end, o.totals.at(c), &mut sink);
     }
     sink.flush();
 }
 
 /// Serial path: every chunk in order, straight onto the particles.
-fn run_serial<N: NormalModel, D: DampingModel, T: Tangential>(
-    v: &Views<'_, N, D>,
+fn run_serial<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential>(
+    v: &Views<'_, N, D, Tw>,
     totals: &mut [StepTotals],
     force: &mut [Vector3<f64>],
     torque: &mut [Vector3<f64>],
@@ -491,7 +490,7 @@ fn run_serial<N: NormalModel, D: DampingModel, T: Tangential>(
     for (c, tot) in totals.iter_mut().enumerate() {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, D, T, _>(v, start, end, tot, &mut sink);
+        run_pairs::<N, D, Tw, T, _>(v, start, end, tot, &mut sink);
     }
     sink.flush();
 }
@@ -499,44 +498,69 @@ fn run_serial<N: NormalModel, D: DampingModel, T: Tangential>(
 /// The compiled pass `$f` for tangential kernel `$tang`, energy booking `$book` (bool; `false`
 /// only changes the full slot sets and the normal-only kernels) and stored-energy sums `$store`
 /// (bool; `false` only changes the booked full slot sets and normal-only kernels: the others sum
-/// them anyway, which gives the same bits), for the normal law `N` and damping law `D` in scope.
+/// them anyway, which gives the same bits), for the normal law `N`, the damping law `D` and the
+/// twisting law `Tw` in scope. The twisting law picks the set (`run_with`): without one the
+/// sliding and rolling kernels; with one the full slot set of its family and `Planned`.
 macro_rules! select {
     ($f:ident, $tang:expr, $book:expr, $store:expr) => {{
         use TangentialKind as K;
         match ($tang, $book, $store) {
-            (K::None, true, false) => $f::<N, D, Lazy<NoTangential>>,
-            (K::Wada(3), true, false) => $f::<N, D, Lazy<Wada<true, true, true>>>,
-            (K::Lammps(3), true, false) => $f::<N, D, Lazy<Lammps<true, true, true>>>,
+            (K::None, true, false) => $f::<N, D, Tw, Lazy<NoTangential>>,
             (tang, book, _) => select!($f, tang, book),
         }
     }};
     ($f:ident, $tang:expr, $book:expr) => {{
         use TangentialKind as K;
         match ($tang, $book) {
-            (K::None, false) => $f::<N, D, Unbooked<NoTangential>>,
-            (K::Wada(3), false) => $f::<N, D, Unbooked<Wada<true, true, true>>>,
-            (K::Lammps(3), false) => $f::<N, D, Unbooked<Lammps<true, true, true>>>,
+            (K::None, false) => $f::<N, D, Tw, Unbooked<NoTangential>>,
             (tang, _) => select!($f, tang),
         }
     }};
     ($f:ident, $tang:expr) => {{
         use TangentialKind as K;
         match $tang {
-            K::None => $f::<N, D, NoTangential>,
-            K::Planned => $f::<N, D, Planned>,
-            K::Wada(1) => $f::<N, D, Wada<true, false, false>>,
-            K::Wada(2) => $f::<N, D, Wada<true, true, false>>,
-            K::Wada(_) => $f::<N, D, Wada<true, true, true>>,
-            K::Lammps(1) => $f::<N, D, Lammps<true, false, false>>,
-            K::Lammps(2) => $f::<N, D, Lammps<true, true, false>>,
-            K::Lammps(_) => $f::<N, D, Lammps<true, true, true>>,
+            K::None => $f::<N, D, Tw, NoTangential>,
+            K::Wada(1) => $f::<N, D, Tw, Wada<true, false, false>>,
+            K::Wada(2) => $f::<N, D, Tw, Wada<true, true, false>>,
+            K::Lammps(1) => $f::<N, D, Tw, Lammps<true, false, false>>,
+            K::Lammps(2) => $f::<N, D, Tw, Lammps<true, true, false>>,
+            // (the full slot sets need a twisting law: `select_twisting`)
+            K::Planned | K::Wada(_) | K::Lammps(_) => $f::<N, D, Tw, Planned>,
+        }
+    }};
+}
+
+/// As [`select!`] with a twisting law of family `$fam` (`Wada` or `Lammps`, the kernel type) in
+/// scope: its full slot set `$full` (sliding + rolling + twisting), else `Planned`.
+macro_rules! select_twisting {
+    ($f:ident, $fam:ident, $full:pat, $tang:expr, $book:expr, $store:expr) => {{
+        match ($tang, $book, $store) {
+            ($full, true, false) => $f::<N, D, Tw, Lazy<$fam<true, true, true>>>,
+            ($full, false, _) => $f::<N, D, Tw, Unbooked<$fam<true, true, true>>>,
+            ($full, true, true) => $f::<N, D, Tw, $fam<true, true, true>>,
+            _ => $f::<N, D, Tw, Planned>,
+        }
+    }};
+}
+
+/// The compiled pass `$f` for a plan (see [`select!`]): the kernel sets of the twisting law
+/// `Tw` only (the branches on its constants are resolved at compile time, so the other sets are
+/// not compiled for it).
+macro_rules! run_with {
+    ($f:ident, $tang:expr, $book:expr, $store:expr) => {{
+        if !Tw::ACTIVE {
+            select!($f, $tang, $book, $store)
+        } else if Tw::WADA_FAMILY {
+            select_twisting!($f, Wada, TangentialKind::Wada(3), $tang, $book, $store)
+        } else {
+            select_twisting!($f, Lammps, TangentialKind::Lammps(3), $tang, $book, $store)
         }
     }};
 }
 
 /// The serial pass of one kernel specialisation.
-type SerialFn<N, D> =
-    fn(&Views<'_, N, D>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
+type SerialFn<N, D, Tw> =
+    fn(&Views<'_, N, D, Tw>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
 /// The partition of the pairs of the parallel path: one contiguous range of chunks per thread.
 /// A particle's home range is the range of its first pair; the home thread accumulates it
@@ -812,6 +836,7 @@ pub fn evaluate(
     // the one dispatch on the normal law: the pass below is monomorphised per law
     model.normal.visit(Pass {
         damping: &model.damping,
+        twisting: &model.twisting,
         params: &model.pairs,
         n_types: model.types.len(),
         kind,
@@ -839,6 +864,8 @@ pub fn evaluate(
 struct Pass<'a> {
     /// The damping law of the model and its pair-type table.
     damping: &'a DampingPairs,
+    /// The twisting law of the model (or the empty slot) and its pair-type table.
+    twisting: &'a TwistingPairs,
     params: &'a [PairParams],
     n_types: usize,
     kind: &'a [u32],
@@ -888,22 +915,63 @@ impl<N: NormalModel> DampingVisitor for Damped<'_, '_, N> {
     type Output = (StepTotals, bool);
 
     fn visit<D: DampingModel>(self, damping: &D, damping_pairs: &[D::Pair]) -> Self::Output {
-        self.pass
-            .run(self.law, self.normal_pairs, damping, damping_pairs)
+        // the one dispatch on the twisting law
+        let twisting = self.pass.twisting;
+        twisting.visit(Twisted {
+            pass: self.pass,
+            law: self.law,
+            normal_pairs: self.normal_pairs,
+            damping,
+            damping_pairs,
+        })
     }
 }
 
+/// A force pass with its normal and damping laws chosen, run by [`Twisted::visit`] with the
+/// twisting law.
+struct Twisted<'a, 'n, N: NormalModel, D: DampingModel> {
+    pass: Pass<'a>,
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+    damping: &'n D,
+    damping_pairs: &'n [D::Pair],
+}
+
+impl<N: NormalModel, D: DampingModel> TwistingVisitor for Twisted<'_, '_, N, D> {
+    type Output = (StepTotals, bool);
+
+    fn visit<Tw: TwistingModel>(self, twisting: &Tw, twisting_pairs: &[Tw::Pair]) -> Self::Output {
+        let laws = Laws {
+            law: self.law,
+            normal_pairs: self.normal_pairs,
+            damping: self.damping,
+            damping_pairs: self.damping_pairs,
+            twisting,
+            twisting_pairs,
+        };
+        self.pass.run(laws)
+    }
+}
+
+/// The slot laws of a pass and their pair-type tables (indexed as the shared constants).
+struct Laws<'n, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+    damping: &'n D,
+    damping_pairs: &'n [D::Pair],
+    twisting: &'n Tw,
+    twisting_pairs: &'n [Tw::Pair],
+}
+
 impl Pass<'_> {
-    /// The pass with normal law `N` and damping law `D` (per-pair tables indexed as `params`).
-    fn run<N: NormalModel, D: DampingModel>(
+    /// The pass with normal law `N`, damping law `D` and twisting law `Tw`.
+    fn run<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
         self,
-        law: &N,
-        normal_pairs: &[N::Pair],
-        damping: &D,
-        damping_pairs: &[D::Pair],
+        laws: Laws<'_, N, D, Tw>,
     ) -> (StepTotals, bool) {
         let Pass {
             damping: _,
+            twisting: _,
             params,
             n_types,
             kind,
@@ -927,11 +995,13 @@ impl Pass<'_> {
         } = self;
         let n_pairs = contacts.len();
         let full = |l: usize| l == n_pairs;
+        // (the tables are indexed unchecked in the pair loop)
+        assert!(
+            laws.damping_pairs.len() == params.len() && laws.twisting_pairs.len() == params.len(),
+            "damping or twisting table out of step"
+        );
         let views = Views {
-            law,
-            normal_pairs,
-            damping,
-            damping_pairs,
+            laws,
             plan,
             params,
             n_types,
@@ -956,14 +1026,9 @@ impl Pass<'_> {
             dt,
             book_events,
         };
-        // One monomorphised kernel per (normal law, damping law, tangential slot group): an empty
-        // damping or tangential slot is compiled out of the per-contact path.
-        // (the damping table is indexed unchecked in the pair loop)
-        assert_eq!(
-            damping_pairs.len(),
-            params.len(),
-            "damping table out of step"
-        );
+        // One monomorphised kernel per (normal law, damping law, twisting law, tangential slot
+        // group): an empty damping, twisting or tangential slot is compiled out of the
+        // per-contact path.
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
         let book = kernel != KernelChoice::Unbooked;
         // the stored energies may be left out only where `stored_energies` can sum them later
@@ -1002,8 +1067,8 @@ impl Pass<'_> {
                 totals: Raw::new(&mut buffers.chunk_totals),
                 ranges: &owners.ranges,
             };
-            let run: unsafe fn(&Views<'_, N, D>, OwnerViews<'_>, usize) =
-                select!(run_owned, tang, book, store);
+            let run: unsafe fn(&Views<'_, N, D, Tw>, OwnerViews<'_>, usize) =
+                run_with!(run_owned, tang, book, store);
             // SAFETY: each range runs once, on one thread
             let job = |r: usize| unsafe { run(&views, o, r) };
             let team = if backend.uses_team() {
@@ -1016,7 +1081,7 @@ impl Pass<'_> {
                 None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
             }
         } else {
-            let run: SerialFn<N, D> = select!(run_serial, tang, book, store);
+            let run: SerialFn<N, D, Tw> = run_with!(run_serial, tang, book, store);
             run(&views, &mut buffers.chunk_totals, force, torque);
         }
         let mut totals = StepTotals::empty();
@@ -1125,8 +1190,8 @@ unsafe fn get<T: Copy>(s: &[T], k: usize) -> T {
 /// # Safety
 /// Pair `k` must be touched by one thread only while the views live.
 #[inline(always)]
-unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
-    v: &Views<'_, N, D>,
+unsafe fn pair<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D, Tw>,
     k: usize,
     tot: &mut StepTotals,
     sink: &mut S,
@@ -1143,10 +1208,10 @@ unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
     }
     let pt = v.pair_type(i, j);
     let p = &v.params[pt];
-    let np = &v.normal_pairs[pt];
+    let np = &v.laws.normal_pairs[pt];
     let d = d2.sqrt();
     let overlap = rsum - d;
-    if *active && v.law.breaks(np, overlap) {
+    if *active && v.laws.law.breaks(np, overlap) {
         break_contact(v, k, np, overlap, T::BOOK, tot);
         return;
     }
@@ -1161,7 +1226,7 @@ unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
     } else {
         u_prev
     };
-    let nr = v.law.evaluate(np, overlap, &mut u, v.normal.opt(k));
+    let nr = v.laws.law.evaluate(np, overlap, &mut u, v.normal.opt(k));
     *solver = [u, u_prev];
     if !*active {
         *active = true;
@@ -1178,9 +1243,10 @@ unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
     let (damping_coefficient, damping_force) = if D::ACTIVE {
         let compression_rate = -rel_velocity.dot(&n);
-        let coefficient = v
+        let laws = &v.laws;
+        let coefficient = laws
             .damping
-            .coefficient(&get(v.damping_pairs, pt), nr.contact_radius);
+            .coefficient(&get(laws.damping_pairs, pt), nr.contact_radius);
         let force = coefficient * compression_rate;
         if T::BOOK {
             tot.dissipated[Channel::Damping] += force * compression_rate * v.dt;
@@ -1231,15 +1297,16 @@ unsafe fn pair<N: NormalModel, D: DampingModel, T: Tangential, S: Sink>(
             },
             contact_radius: nr.contact_radius,
             // exact when the law's solver gives it (JKR: its previous root)
-            previous_contact_radius: v.law.previous_contact_radius(np, u_prev),
+            previous_contact_radius: v.laws.law.previous_contact_radius(np, u_prev),
             normal_elastic_force: nr.elastic_force,
             normal_damping_coefficient: damping_coefficient,
-            cap_normal_force: v.law.cap_force(np, overlap, &nr) + damping_force,
+            cap_normal_force: v.laws.law.cap_force(np, overlap, &nr) + damping_force,
             // the set-up evaluation (t = 0) increments no history, as LAMMPS `run` set-up
             dt: if v.book_events { v.dt } else { 0.0 },
         };
-        let pull_off = v.law.pull_off_force(np);
-        T::evaluate(v, k, p, pull_off, &kin, &mut forces, &mut energy);
+        let pull_off = v.laws.law.pull_off_force(np);
+        let tp = get(v.laws.twisting_pairs, pt);
+        T::evaluate(v, k, p, &tp, pull_off, &kin, &mut forces, &mut energy);
         if T::BOOK {
             *v.spring.at(k) = energy.stored;
             if T::STORE {
@@ -1287,10 +1354,12 @@ trait Tangential {
     ///
     /// # Safety
     /// As [`pair`].
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1308,10 +1377,11 @@ impl Tangential for NoTangential {
     fn enabled(_: &TangentialPlan) -> bool {
         false
     }
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        _: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        _: &Views<'_, N, D, Tw>,
         _: usize,
         _: &PairParams,
+        _: &Tw::Pair,
         _: f64,
         _: &ContactKinematics,
         _: &mut ContactForces,
@@ -1333,16 +1403,17 @@ impl<T: Tangential> Tangential for Unbooked<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        T::evaluate(v, k, p, pull_off, kin, forces, energy)
+        T::evaluate(v, k, p, tp, pull_off, kin, forces, energy)
     }
 }
 
@@ -1360,16 +1431,17 @@ impl<T: Tangential> Tangential for Lazy<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        T::evaluate(v, k, p, pull_off, kin, forces, energy)
+        T::evaluate(v, k, p, tp, pull_off, kin, forces, energy)
     }
 }
 
@@ -1385,20 +1457,31 @@ impl Tangential for Planned {
         plan.any()
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        kernel::tangential_planned(&v.plan, p, pull_off, kin, v.history(k), forces, energy);
+        kernel::tangential_planned(
+            &v.plan,
+            p,
+            v.laws.twisting,
+            tp,
+            pull_off,
+            kin,
+            v.history(k),
+            forces,
+            energy,
+        );
     }
 }
 
-/// Wada slots (sliding S, rolling R, twisting T) compiled in.
+/// Wada slots (sliding S, rolling R, the twisting law `Tw` of the views T) compiled in.
 struct Wada<const S: bool, const R: bool, const T: bool>;
 
 impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
@@ -1410,10 +1493,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         _pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1438,14 +1522,21 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
             } else {
                 None
             },
-            if T { Some(v.twist.at(k)) } else { None },
             forces,
             energy,
         );
+        if T {
+            // the model's (Wada-family) twisting law, after the pointer springs
+            let input = TwistInput::default();
+            v.laws
+                .twisting
+                .evaluate(tp, p, kin, &input, v.twist.at(k), forces, energy);
+        }
     }
 }
 
-/// LAMMPS-family slots (mindlin sliding S, sds rolling R, a twisting slot T) compiled in.
+/// LAMMPS-family slots (mindlin sliding S, sds rolling R, the twisting law `Tw` of the views T)
+/// compiled in.
 struct Lammps<const S: bool, const R: bool, const T: bool>;
 
 impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T> {
@@ -1457,10 +1548,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel, D: DampingModel>(
-        v: &Views<'_, N, D>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1468,11 +1560,13 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
     ) {
         lammps_tangential::evaluate(
             &v.plan.lammps,
-            &p.props,
+            p,
             pull_off,
             kin,
             if S { Some(v.sliding.at(k)) } else { None },
             if R { Some(v.rolling.at(k)) } else { None },
+            v.laws.twisting,
+            tp,
             if T { Some(v.twist.at(k)) } else { None },
             forces,
             energy,
@@ -1498,7 +1592,9 @@ impl TangentialKind {
         let (w, l) = (&plan.wada, &plan.lammps);
         let mindlin = matches!(l.sliding, Some(Sliding::Mindlin { .. }));
         let sds = matches!(l.rolling, Some(Rolling::Sds { .. }));
-        let lt = matches!(l.twisting, Some(Twisting::Marshall | Twisting::Sds { .. }));
+        let lt = l
+            .twisting
+            .is_some_and(|t| t.family() == TwistFamily::Lammps);
         if generic {
             TangentialKind::Planned
         } else if !plan.any() {
@@ -1519,8 +1615,8 @@ impl TangentialKind {
 /// As [`pair`].
 #[cold]
 #[inline(never)]
-unsafe fn break_contact<N: NormalModel, D: DampingModel>(
-    v: &Views<'_, N, D>,
+unsafe fn break_contact<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
     k: usize,
     np: &N::Pair,
     overlap: f64,
@@ -1533,7 +1629,10 @@ unsafe fn break_contact<N: NormalModel, D: DampingModel>(
     tot.broken += 1;
     if book {
         tot.dissipated[Channel::Hysteresis] +=
-            v.law.energy_at_break(np, overlap, hist.normal.as_deref()) + *spring;
+            v.laws
+                .law
+                .energy_at_break(np, overlap, hist.normal.as_deref())
+                + *spring;
     }
     *spring = 0.0;
     *v.solver.at(k) = [0.0; 2];
@@ -1565,8 +1664,8 @@ fn reset(hist: HistoryRefs<'_>) {
 /// History of a new contact. Pointers: world n_i = −n_c, n_j = +n_c, stored in body frames.
 #[cold]
 #[inline(never)]
-fn init_history<N: NormalModel, D: DampingModel>(
-    v: &Views<'_, N, D>,
+fn init_history<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
     i: usize,
     j: usize,
     n: Vector3<f64>,

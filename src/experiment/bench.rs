@@ -7,6 +7,7 @@
 use crate::aggregate;
 use crate::contact::{
     ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting, ViscoelasticDamping,
+    WadaTwisting,
 };
 use crate::engine::forces::KernelChoice;
 use crate::engine::pipeline::{EachStep, Stop};
@@ -97,10 +98,10 @@ pub fn effect_configs() -> Vec<(&'static str, ContactModel)> {
     out.push(("+ sliding (wada)", m));
     m.rolling = Some(Rolling::Wada { modifier: 8.0 });
     out.push(("+ rolling (wada)", m));
-    m.twisting = Some(Twisting::Wada {
+    m.twisting = Some(Twisting::Wada(WadaTwisting {
         modifier: 1.0,
         shear: TwistShear::Reduced,
-    });
+    }));
     out.push(("+ twisting (wada)", m));
     let lm = crate::preset::lammps_silica().model();
     let mut m = ContactModel::jkr(Detach::Force);

@@ -27,7 +27,9 @@
 use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
-use crate::contact::{Detach, JkrNormal, Normal, Rolling, Sliding, Twisting};
+use crate::contact::{
+    Detach, JkrNormal, MarshallTwisting, Normal, Rolling, SdsTwisting, Sliding, Twisting,
+};
 use crate::material::PairProperties;
 use crate::output::data_file::DataWriteOptions;
 use crate::scene::Scene;
@@ -149,15 +151,18 @@ pub fn check_model(scene: &Scene) -> Result<()> {
         ));
     }
     match m.twisting {
-        Some(Twisting::Wada { .. }) => {
+        // the twisting laws with a LAMMPS mapping (the `twisting` words of `write_lammps_deck`)
+        Some(t) if !matches!(t, Twisting::Marshall(_) | Twisting::Sds(_)) => {
             return Err(unsupported(
                 scene,
                 "model.twisting",
-                "`wada` has no LAMMPS equivalent",
+                format!("`{}` has no LAMMPS equivalent", t.kind()),
                 "kind = \"marshall\" (with sliding mindlin) or \"sds\"",
             ))
         }
-        Some(Twisting::Marshall) if !matches!(m.sliding, Some(Sliding::Mindlin { .. })) => {
+        Some(Twisting::Marshall(MarshallTwisting))
+            if !matches!(m.sliding, Some(Sliding::Mindlin { .. })) =>
+        {
             return Err(unsupported(
                 scene,
                 "model.twisting",
@@ -348,12 +353,12 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
                 );
             }
             match scene.model.twisting {
-                Some(Twisting::Marshall) => line.push_str(" twisting marshall"),
-                Some(Twisting::Sds {
+                Some(Twisting::Marshall(MarshallTwisting)) => line.push_str(" twisting marshall"),
+                Some(Twisting::Sds(SdsTwisting {
                     stiffness,
                     damping,
                     friction,
-                }) => {
+                })) => {
                     let _ = write!(
                         line,
                         " twisting sds {} {} {}",

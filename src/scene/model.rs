@@ -3,9 +3,7 @@
 
 use super::input::{join, non_negative, positive, Ctx};
 use crate::contact::spec::SpecReader;
-use crate::contact::{
-    ContactModel, Damping, Detach, Normal, Rolling, Sliding, TwistShear, Twisting,
-};
+use crate::contact::{ContactModel, Damping, Detach, Normal, Rolling, Sliding, Twisting};
 use crate::error::{Error, Result};
 use crate::material::Material;
 use std::path::Path;
@@ -230,48 +228,10 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "twisting")? {
         let p = "model.twisting";
-        model.twisting = match c.kind(p, t, &["none", "wada", "marshall", "sds"])? {
-            "none" => {
-                c.known(p, t, &["kind"])?;
-                None
-            }
-            "wada" => {
-                c.known(p, t, &["kind", "modifier", "shear"])?;
-                let shear = match c.str_opt(p, t, "shear")? {
-                    None | Some("reduced") => TwistShear::Reduced,
-                    Some("half") => TwistShear::Half,
-                    Some("full") => TwistShear::Full,
-                    Some(o) => {
-                        return Err(c.value_err(
-                            &join(p, "shear"),
-                            format!("unknown shear modulus choice `{o}`"),
-                            "\"reduced\" (G*), \"half\" (G/2) or \"full\" (G)",
-                        ))
-                    }
-                };
-                Some(Twisting::Wada {
-                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
-                    shear,
-                })
-            }
-            "marshall" => {
-                c.known(p, t, &["kind"])?;
-                Some(Twisting::Marshall)
-            }
-            _ => {
-                c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
-                let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
-                    c.f64_req(p, t, key, ok, valid)
-                };
-                Some(Twisting::Sds {
-                    stiffness: req("stiffness", "> 0 N m/rad", positive)?,
-                    damping: c
-                        .f64_in(p, t, "damping", non_negative, ">= 0 N m s/rad")?
-                        .unwrap_or(0.0),
-                    friction: req("friction", ">= 0 m", non_negative)?,
-                })
-            }
-        };
+        let kind = c.kind(p, t, Twisting::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.twisting = Twisting::parse(kind, &reader, material)
+            .expect("`kind` was checked against Twisting::KINDS")?;
     }
     Ok(model)
 }

@@ -26,7 +26,7 @@
 //! (engine vs code, worst printed row), `closed_form`, `reproduce`.
 
 use super::{Case, Ctx, Run};
-use crate::contact::{Rolling, Sliding, Twisting};
+use crate::contact::{MarshallTwisting, Rolling, Sliding, Twisting};
 use crate::harness::compare::{rel_diff, Check};
 use crate::harness::deck;
 use crate::harness::error::{HarnessError, Result};
@@ -90,7 +90,7 @@ pub(super) fn validate(case: &Case) -> Result<()> {
             Mode::Slide => matches!(md.sliding, Some(Sliding::Mindlin { .. })),
             Mode::Roll => matches!(md.rolling, Some(Rolling::Sds { .. })),
             Mode::Twist => {
-                matches!(md.twisting, Some(Twisting::Marshall))
+                matches!(md.twisting, Some(Twisting::Marshall(MarshallTwisting)))
                     && matches!(md.sliding, Some(Sliding::Mindlin { .. }))
             }
         };
