@@ -1,7 +1,8 @@
 //! Model presets: a material plus a filled contact model, every value overridable in a scene.
 
 use crate::contact::{
-    ContactModel, Damping, Detach, JkrNormal, Normal, Rolling, Sliding, TwistShear, Twisting,
+    ContactModel, Damping, Detach, JkrNormal, MarshallTwisting, Normal, Rolling, Sliding,
+    TwistShear, Twisting, ViscoelasticDamping, WadaTwisting,
 };
 use crate::material::{Material, PairProperties};
 
@@ -57,15 +58,15 @@ fn seizinger_model(material: &Material) -> ContactModel {
         normal: Normal::Jkr(JkrNormal {
             detach: Detach::Displacement,
         }),
-        damping: Damping::Viscoelastic {
+        damping: Damping::Viscoelastic(ViscoelasticDamping {
             eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, material.poisson_ratio),
-        },
+        }),
         sliding: Some(Sliding::Wada { modifier: 2.5 }),
         rolling: Some(Rolling::Wada { modifier: 8.0 }),
-        twisting: Some(Twisting::Wada {
+        twisting: Some(Twisting::Wada(WadaTwisting {
             modifier: 1.0,
             shear: TwistShear::Reduced,
-        }),
+        })),
     }
 }
 
@@ -98,7 +99,7 @@ fn lammps_model(material: &Material) -> ContactModel {
             damping: 0.0,
             friction: 2.0 * material.critical_rolling / p.reduced_radius,
         }),
-        twisting: Some(Twisting::Marshall),
+        twisting: Some(Twisting::Marshall(MarshallTwisting)),
     }
 }
 
@@ -110,7 +111,9 @@ mod tests {
     fn seizinger_values() {
         let m = seizinger_silicate().model();
         match m.damping {
-            Damping::Viscoelastic { eta } => assert!((eta - 24.05).abs() < 0.01),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }) => {
+                assert!((eta - 24.05).abs() < 0.01)
+            }
             _ => panic!("damping"),
         }
         assert_eq!(m.rolling, Some(Rolling::Wada { modifier: 8.0 }));
@@ -120,7 +123,9 @@ mod tests {
         let mut soft = Material::SILICA;
         soft.youngs_modulus *= 0.5;
         match seizinger_silicate().model_for(&soft).damping {
-            Damping::Viscoelastic { eta } => assert!((eta - 24.05 / 2.0).abs() < 0.01),
+            Damping::Viscoelastic(ViscoelasticDamping { eta }) => {
+                assert!((eta - 24.05 / 2.0).abs() < 0.01)
+            }
             _ => panic!("damping"),
         }
         match lammps_silica().model().rolling {

@@ -13,12 +13,16 @@
 //! the parallel section.
 
 use crate::channel::{Channel, Channels};
+use crate::contact::damping::{DampingModel, DampingPairs, DampingVisitor};
 use crate::contact::kernel::{self, HistoryRefs, TangentialPlan};
 use crate::contact::normal::{NormalModel, NormalState, NormalVisitor};
+use crate::contact::twisting::{
+    TwistFamily, TwistInput, TwistingModel, TwistingPairs, TwistingVisitor,
+};
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
-    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams,
-    Rolling, Sliding, Twisting,
+    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, PairParams, Rolling,
+    Sliding,
 };
 use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
@@ -123,8 +127,10 @@ pub enum KernelChoice {
     /// that book none). Compiled for the full Wada and LAMMPS-family slot sets and for the
     /// normal-only kernels; other slot sets fall back to the booking kernel.
     Unbooked,
-    /// The kernel with every slot group compiled in, branching on the (empty) slots at run
-    /// time: used by the benchmark to show what an empty slot would cost.
+    /// The kernel with every tangential slot group compiled in, branching on the (empty) slots
+    /// at run time: used by the benchmark to show what an empty slot would cost. (The normal
+    /// and damping laws are compiled per law as in [`KernelChoice::Specialized`]; an empty
+    /// damping slot stays compiled out.)
     Generic,
 }
 
@@ -140,12 +146,10 @@ pub struct PairForce {
 }
 
 /// Shared read-only inputs and per-pair state views of one evaluation (disjoint writes per
-/// chunk), for normal law `N`.
-struct Views<'a, N: NormalModel> {
-    model: &'a ContactModel,
-    /// The normal law and its pair-type table (indexed as `params`).
-    law: &'a N,
-    normal_pairs: &'a [N::Pair],
+/// chunk), for normal law `N`, damping law `D` and twisting law `Tw`.
+struct Views<'a, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
+    /// The slot laws and their pair-type tables (indexed as `params`).
+    laws: Laws<'a, N, D, Tw>,
     plan: TangentialPlan,
     params: &'a [PairParams],
     n_types: usize,
@@ -172,7 +176,7 @@ struct Views<'a, N: NormalModel> {
     book_events: bool,
 }
 
-impl<N: NormalModel> Views<'_, N> {
+impl<N: NormalModel, D: DampingModel, Tw: TwistingModel> Views<'_, N, D, Tw> {
     /// Pair-type index of particles i and j.
     #[inline(always)]
     fn pair_type(&self, i: usize, j: usize) -> usize {
@@ -431,8 +435,8 @@ impl Sink for Owner<'_> {
 
 /// Pairs `start..end` with the kernel for the given slot groups; totals into `tot`.
 #[inline(always)]
-fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_, N>,
+fn run_pairs<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D, Tw>,
     start: usize,
     end: usize,
     tot: &mut StepTotals,
@@ -441,7 +445,7 @@ fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
     let mut t = StepTotals::empty();
     for k in start..end {
         // SAFETY: the caller owns pairs start..end exclusively.
-        unsafe { pair::<N, DAMP, T, S>(v, k, &mut t, sink) };
+        unsafe { pair::<N, D, Tw, T, S>(v, k, &mut t, sink) };
     }
     *tot = t;
 }
@@ -451,8 +455,8 @@ fn run_pairs<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
 /// # Safety
 /// Range `r` is run by one thread only, and the other ranges only by other calls of this
 /// function with the same views (force and torque zeroed before).
-unsafe fn run_owned<N: NormalModel, const DAMP: bool, T: Tangential>(
-    v: &Views<'_, N>,
+unsafe fn run_owned<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential>(
+    v: &Views<'_, N, D, Tw>,
     o: OwnerViews<'_>,
     r: usize,
 ) {
@@ -468,14 +472,14 @@ unsafe fn run_owned<N: NormalModel, const DAMP: bool, T: Tangential>(
     for c in o.ranges[r]..o.ranges[r + 1] {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, DAMP, T, _>(v, start, end, o.totals.at(c), &mut sink);
+        run_pairs::<N, D, Tw, T, _>(v, start, end, o.totals.at(c), &mut sink);
     }
     sink.flush();
 }
 
 /// Serial path: every chunk in order, straight onto the particles.
-fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
-    v: &Views<'_, N>,
+fn run_serial<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential>(
+    v: &Views<'_, N, D, Tw>,
     totals: &mut [StepTotals],
     force: &mut [Vector3<f64>],
     torque: &mut [Vector3<f64>],
@@ -486,65 +490,77 @@ fn run_serial<N: NormalModel, const DAMP: bool, T: Tangential>(
     for (c, tot) in totals.iter_mut().enumerate() {
         let start = c * CHUNK;
         let end = (start + CHUNK).min(v.n_pairs);
-        run_pairs::<N, DAMP, T, _>(v, start, end, tot, &mut sink);
+        run_pairs::<N, D, Tw, T, _>(v, start, end, tot, &mut sink);
     }
     sink.flush();
 }
 
-/// The compiled pass `$f` for damping `$damp` (bool), tangential kernel `$tang`, energy
-/// booking `$book` (bool; `false` only changes the full slot sets and the normal-only kernels)
-/// and stored-energy sums `$store` (bool; `false` only changes the booked full slot sets and
-/// normal-only kernels: the others sum them anyway, which gives the same bits).
+/// The compiled pass `$f` for tangential kernel `$tang`, energy booking `$book` (bool; `false`
+/// only changes the full slot sets and the normal-only kernels) and stored-energy sums `$store`
+/// (bool; `false` only changes the booked full slot sets and normal-only kernels: the others sum
+/// them anyway, which gives the same bits), for the normal law `N`, the damping law `D` and the
+/// twisting law `Tw` in scope. The twisting law picks the set (`run_with`): without one the
+/// sliding and rolling kernels; with one the full slot set of its family and `Planned`.
 macro_rules! select {
-    ($f:ident, $damp:expr, $tang:expr, $book:expr, $store:expr) => {{
+    ($f:ident, $tang:expr, $book:expr, $store:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang, $book, $store) {
-            (false, K::None, true, false) => $f::<N, false, Lazy<NoTangential>>,
-            (true, K::None, true, false) => $f::<N, true, Lazy<NoTangential>>,
-            (false, K::Wada(3), true, false) => $f::<N, false, Lazy<Wada<true, true, true>>>,
-            (true, K::Wada(3), true, false) => $f::<N, true, Lazy<Wada<true, true, true>>>,
-            (false, K::Lammps(3), true, false) => $f::<N, false, Lazy<Lammps<true, true, true>>>,
-            (true, K::Lammps(3), true, false) => $f::<N, true, Lazy<Lammps<true, true, true>>>,
-            (damp, tang, book, _) => select!($f, damp, tang, book),
+        match ($tang, $book, $store) {
+            (K::None, true, false) => $f::<N, D, Tw, Lazy<NoTangential>>,
+            (tang, book, _) => select!($f, tang, book),
         }
     }};
-    ($f:ident, $damp:expr, $tang:expr, $book:expr) => {{
+    ($f:ident, $tang:expr, $book:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang, $book) {
-            (false, K::None, false) => $f::<N, false, Unbooked<NoTangential>>,
-            (true, K::None, false) => $f::<N, true, Unbooked<NoTangential>>,
-            (false, K::Wada(3), false) => $f::<N, false, Unbooked<Wada<true, true, true>>>,
-            (true, K::Wada(3), false) => $f::<N, true, Unbooked<Wada<true, true, true>>>,
-            (false, K::Lammps(3), false) => $f::<N, false, Unbooked<Lammps<true, true, true>>>,
-            (true, K::Lammps(3), false) => $f::<N, true, Unbooked<Lammps<true, true, true>>>,
-            (damp, tang, _) => select!($f, damp, tang),
+        match ($tang, $book) {
+            (K::None, false) => $f::<N, D, Tw, Unbooked<NoTangential>>,
+            (tang, _) => select!($f, tang),
         }
     }};
-    ($f:ident, $damp:expr, $tang:expr) => {{
+    ($f:ident, $tang:expr) => {{
         use TangentialKind as K;
-        match ($damp, $tang) {
-            (false, K::None) => $f::<N, false, NoTangential>,
-            (true, K::None) => $f::<N, true, NoTangential>,
-            (false, K::Planned) => $f::<N, false, Planned>,
-            (true, K::Planned) => $f::<N, true, Planned>,
-            (false, K::Wada(1)) => $f::<N, false, Wada<true, false, false>>,
-            (true, K::Wada(1)) => $f::<N, true, Wada<true, false, false>>,
-            (false, K::Wada(2)) => $f::<N, false, Wada<true, true, false>>,
-            (true, K::Wada(2)) => $f::<N, true, Wada<true, true, false>>,
-            (false, K::Wada(_)) => $f::<N, false, Wada<true, true, true>>,
-            (true, K::Wada(_)) => $f::<N, true, Wada<true, true, true>>,
-            (false, K::Lammps(1)) => $f::<N, false, Lammps<true, false, false>>,
-            (true, K::Lammps(1)) => $f::<N, true, Lammps<true, false, false>>,
-            (false, K::Lammps(2)) => $f::<N, false, Lammps<true, true, false>>,
-            (true, K::Lammps(2)) => $f::<N, true, Lammps<true, true, false>>,
-            (false, K::Lammps(_)) => $f::<N, false, Lammps<true, true, true>>,
-            (true, K::Lammps(_)) => $f::<N, true, Lammps<true, true, true>>,
+        match $tang {
+            K::None => $f::<N, D, Tw, NoTangential>,
+            K::Wada(1) => $f::<N, D, Tw, Wada<true, false, false>>,
+            K::Wada(2) => $f::<N, D, Tw, Wada<true, true, false>>,
+            K::Lammps(1) => $f::<N, D, Tw, Lammps<true, false, false>>,
+            K::Lammps(2) => $f::<N, D, Tw, Lammps<true, true, false>>,
+            // (the full slot sets need a twisting law: `select_twisting`)
+            K::Planned | K::Wada(_) | K::Lammps(_) => $f::<N, D, Tw, Planned>,
+        }
+    }};
+}
+
+/// As [`select!`] with a twisting law of family `$fam` (`Wada` or `Lammps`, the kernel type) in
+/// scope: its full slot set `$full` (sliding + rolling + twisting), else `Planned`.
+macro_rules! select_twisting {
+    ($f:ident, $fam:ident, $full:pat, $tang:expr, $book:expr, $store:expr) => {{
+        match ($tang, $book, $store) {
+            ($full, true, false) => $f::<N, D, Tw, Lazy<$fam<true, true, true>>>,
+            ($full, false, _) => $f::<N, D, Tw, Unbooked<$fam<true, true, true>>>,
+            ($full, true, true) => $f::<N, D, Tw, $fam<true, true, true>>,
+            _ => $f::<N, D, Tw, Planned>,
+        }
+    }};
+}
+
+/// The compiled pass `$f` for a plan (see [`select!`]): the kernel sets of the twisting law
+/// `Tw` only (the branches on its constants are resolved at compile time, so the other sets are
+/// not compiled for it).
+macro_rules! run_with {
+    ($f:ident, $tang:expr, $book:expr, $store:expr) => {{
+        if !Tw::ACTIVE {
+            select!($f, $tang, $book, $store)
+        } else if Tw::WADA_FAMILY {
+            select_twisting!($f, Wada, TangentialKind::Wada(3), $tang, $book, $store)
+        } else {
+            select_twisting!($f, Lammps, TangentialKind::Lammps(3), $tang, $book, $store)
         }
     }};
 }
 
 /// The serial pass of one kernel specialisation.
-type SerialFn<N> = fn(&Views<'_, N>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
+type SerialFn<N, D, Tw> =
+    fn(&Views<'_, N, D, Tw>, &mut [StepTotals], &mut [Vector3<f64>], &mut [Vector3<f64>]);
 
 /// The partition of the pairs of the parallel path: one contiguous range of chunks per thread.
 /// A particle's home range is the range of its first pair; the home thread accumulates it
@@ -819,7 +835,8 @@ pub fn evaluate(
     } = particles;
     // the one dispatch on the normal law: the pass below is monomorphised per law
     model.normal.visit(Pass {
-        model: &model.spec,
+        damping: &model.damping,
+        twisting: &model.twisting,
         params: &model.pairs,
         n_types: model.types.len(),
         kind,
@@ -845,7 +862,10 @@ pub fn evaluate(
 
 /// The inputs of one force pass, run by [`Pass::visit`] with the normal law of the model.
 struct Pass<'a> {
-    model: &'a ContactModel,
+    /// The damping law of the model and its pair-type table.
+    damping: &'a DampingPairs,
+    /// The twisting law of the model (or the empty slot) and its pair-type table.
+    twisting: &'a TwistingPairs,
     params: &'a [PairParams],
     n_types: usize,
     kind: &'a [u32],
@@ -874,8 +894,84 @@ impl NormalVisitor for Pass<'_> {
     type Output = (StepTotals, bool);
 
     fn visit<N: NormalModel>(self, law: &N, normal_pairs: &[N::Pair]) -> (StepTotals, bool) {
+        // the one dispatch on the damping law: the pass is monomorphised per (normal, damping)
+        let damping = self.damping;
+        damping.visit(Damped {
+            pass: self,
+            law,
+            normal_pairs,
+        })
+    }
+}
+
+/// A force pass with its normal law chosen, run by [`Damped::visit`] with the damping law.
+struct Damped<'a, 'n, N: NormalModel> {
+    pass: Pass<'a>,
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+}
+
+impl<N: NormalModel> DampingVisitor for Damped<'_, '_, N> {
+    type Output = (StepTotals, bool);
+
+    fn visit<D: DampingModel>(self, damping: &D, damping_pairs: &[D::Pair]) -> Self::Output {
+        // the one dispatch on the twisting law
+        let twisting = self.pass.twisting;
+        twisting.visit(Twisted {
+            pass: self.pass,
+            law: self.law,
+            normal_pairs: self.normal_pairs,
+            damping,
+            damping_pairs,
+        })
+    }
+}
+
+/// A force pass with its normal and damping laws chosen, run by [`Twisted::visit`] with the
+/// twisting law.
+struct Twisted<'a, 'n, N: NormalModel, D: DampingModel> {
+    pass: Pass<'a>,
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+    damping: &'n D,
+    damping_pairs: &'n [D::Pair],
+}
+
+impl<N: NormalModel, D: DampingModel> TwistingVisitor for Twisted<'_, '_, N, D> {
+    type Output = (StepTotals, bool);
+
+    fn visit<Tw: TwistingModel>(self, twisting: &Tw, twisting_pairs: &[Tw::Pair]) -> Self::Output {
+        let laws = Laws {
+            law: self.law,
+            normal_pairs: self.normal_pairs,
+            damping: self.damping,
+            damping_pairs: self.damping_pairs,
+            twisting,
+            twisting_pairs,
+        };
+        self.pass.run(laws)
+    }
+}
+
+/// The slot laws of a pass and their pair-type tables (indexed as the shared constants).
+struct Laws<'n, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
+    law: &'n N,
+    normal_pairs: &'n [N::Pair],
+    damping: &'n D,
+    damping_pairs: &'n [D::Pair],
+    twisting: &'n Tw,
+    twisting_pairs: &'n [Tw::Pair],
+}
+
+impl Pass<'_> {
+    /// The pass with normal law `N`, damping law `D` and twisting law `Tw`.
+    fn run<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        self,
+        laws: Laws<'_, N, D, Tw>,
+    ) -> (StepTotals, bool) {
         let Pass {
-            model,
+            damping: _,
+            twisting: _,
             params,
             n_types,
             kind,
@@ -899,10 +995,13 @@ impl NormalVisitor for Pass<'_> {
         } = self;
         let n_pairs = contacts.len();
         let full = |l: usize| l == n_pairs;
+        // (the tables are indexed unchecked in the pair loop)
+        assert!(
+            laws.damping_pairs.len() == params.len() && laws.twisting_pairs.len() == params.len(),
+            "damping or twisting table out of step"
+        );
         let views = Views {
-            model,
-            law,
-            normal_pairs,
+            laws,
             plan,
             params,
             n_types,
@@ -927,9 +1026,9 @@ impl NormalVisitor for Pass<'_> {
             dt,
             book_events,
         };
-        // One monomorphised kernel per combination of non-empty slot groups: an empty damping or
-        // tangential slot is compiled out of the per-contact path.
-        let damp = !model.damping.is_none() || kernel == KernelChoice::Generic;
+        // One monomorphised kernel per (normal law, damping law, twisting law, tangential slot
+        // group): an empty damping, twisting or tangential slot is compiled out of the
+        // per-contact path.
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
         let book = kernel != KernelChoice::Unbooked;
         // the stored energies may be left out only where `stored_energies` can sum them later
@@ -968,8 +1067,8 @@ impl NormalVisitor for Pass<'_> {
                 totals: Raw::new(&mut buffers.chunk_totals),
                 ranges: &owners.ranges,
             };
-            let run: unsafe fn(&Views<'_, N>, OwnerViews<'_>, usize) =
-                select!(run_owned, damp, tang, book, store);
+            let run: unsafe fn(&Views<'_, N, D, Tw>, OwnerViews<'_>, usize) =
+                run_with!(run_owned, tang, book, store);
             // SAFETY: each range runs once, on one thread
             let job = |r: usize| unsafe { run(&views, o, r) };
             let team = if backend.uses_team() {
@@ -982,7 +1081,7 @@ impl NormalVisitor for Pass<'_> {
                 None => (0..threads).into_par_iter().with_max_len(1).for_each(job),
             }
         } else {
-            let run: SerialFn<N> = select!(run_serial, damp, tang, book, store);
+            let run: SerialFn<N, D, Tw> = run_with!(run_serial, tang, book, store);
             run(&views, &mut buffers.chunk_totals, force, torque);
         }
         let mut totals = StepTotals::empty();
@@ -1091,15 +1190,14 @@ unsafe fn get<T: Copy>(s: &[T], k: usize) -> T {
 /// # Safety
 /// Pair `k` must be touched by one thread only while the views live.
 #[inline(always)]
-unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
-    v: &Views<'_, N>,
+unsafe fn pair<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D, Tw>,
     k: usize,
     tot: &mut StepTotals,
     sink: &mut S,
 ) {
     let i = get(v.i, k) as usize;
     let j = get(v.j, k) as usize;
-    let model = v.model;
     let dvec = get(v.position, i) - get(v.position, j);
     let d2 = dvec.norm_squared();
     let (radius_i, radius_j) = (get(v.radius, i), get(v.radius, j));
@@ -1110,10 +1208,10 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
     }
     let pt = v.pair_type(i, j);
     let p = &v.params[pt];
-    let np = &v.normal_pairs[pt];
+    let np = &v.laws.normal_pairs[pt];
     let d = d2.sqrt();
     let overlap = rsum - d;
-    if *active && v.law.breaks(np, overlap) {
+    if *active && v.laws.law.breaks(np, overlap) {
         break_contact(v, k, np, overlap, T::BOOK, tot);
         return;
     }
@@ -1128,7 +1226,7 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
     } else {
         u_prev
     };
-    let nr = v.law.evaluate(np, overlap, &mut u, v.normal.opt(k));
+    let nr = v.laws.law.evaluate(np, overlap, &mut u, v.normal.opt(k));
     *solver = [u, u_prev];
     if !*active {
         *active = true;
@@ -1143,9 +1241,12 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
         tot.dissipated[Channel::Hysteresis] += nr.dissipated;
     }
     let rel_velocity = get(v.velocity, i) - get(v.velocity, j);
-    let (damping_coefficient, damping_force) = if DAMP {
+    let (damping_coefficient, damping_force) = if D::ACTIVE {
         let compression_rate = -rel_velocity.dot(&n);
-        let coefficient = model.damping.coefficient(nr.contact_radius);
+        let laws = &v.laws;
+        let coefficient = laws
+            .damping
+            .coefficient(&get(laws.damping_pairs, pt), nr.contact_radius);
         let force = coefficient * compression_rate;
         if T::BOOK {
             tot.dissipated[Channel::Damping] += force * compression_rate * v.dt;
@@ -1196,15 +1297,16 @@ unsafe fn pair<N: NormalModel, const DAMP: bool, T: Tangential, S: Sink>(
             },
             contact_radius: nr.contact_radius,
             // exact when the law's solver gives it (JKR: its previous root)
-            previous_contact_radius: v.law.previous_contact_radius(np, u_prev),
+            previous_contact_radius: v.laws.law.previous_contact_radius(np, u_prev),
             normal_elastic_force: nr.elastic_force,
             normal_damping_coefficient: damping_coefficient,
-            cap_normal_force: v.law.cap_force(np, overlap, &nr) + damping_force,
+            cap_normal_force: v.laws.law.cap_force(np, overlap, &nr) + damping_force,
             // the set-up evaluation (t = 0) increments no history, as LAMMPS `run` set-up
             dt: if v.book_events { v.dt } else { 0.0 },
         };
-        let pull_off = v.law.pull_off_force(np);
-        T::evaluate(v, k, p, pull_off, &kin, &mut forces, &mut energy);
+        let pull_off = v.laws.law.pull_off_force(np);
+        let tp = get(v.laws.twisting_pairs, pt);
+        T::evaluate(v, k, p, &tp, pull_off, &kin, &mut forces, &mut energy);
         if T::BOOK {
             *v.spring.at(k) = energy.stored;
             if T::STORE {
@@ -1252,10 +1354,12 @@ trait Tangential {
     ///
     /// # Safety
     /// As [`pair`].
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1273,10 +1377,11 @@ impl Tangential for NoTangential {
     fn enabled(_: &TangentialPlan) -> bool {
         false
     }
-    unsafe fn evaluate<N: NormalModel>(
-        _: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        _: &Views<'_, N, D, Tw>,
         _: usize,
         _: &PairParams,
+        _: &Tw::Pair,
         _: f64,
         _: &ContactKinematics,
         _: &mut ContactForces,
@@ -1298,16 +1403,17 @@ impl<T: Tangential> Tangential for Unbooked<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        T::evaluate(v, k, p, pull_off, kin, forces, energy)
+        T::evaluate(v, k, p, tp, pull_off, kin, forces, energy)
     }
 }
 
@@ -1325,16 +1431,17 @@ impl<T: Tangential> Tangential for Lazy<T> {
         T::enabled(plan)
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        T::evaluate(v, k, p, pull_off, kin, forces, energy)
+        T::evaluate(v, k, p, tp, pull_off, kin, forces, energy)
     }
 }
 
@@ -1350,20 +1457,31 @@ impl Tangential for Planned {
         plan.any()
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
         energy: &mut ContactEnergy,
     ) {
-        kernel::tangential_planned(&v.plan, p, pull_off, kin, v.history(k), forces, energy);
+        kernel::tangential_planned(
+            &v.plan,
+            p,
+            v.laws.twisting,
+            tp,
+            pull_off,
+            kin,
+            v.history(k),
+            forces,
+            energy,
+        );
     }
 }
 
-/// Wada slots (sliding S, rolling R, twisting T) compiled in.
+/// Wada slots (sliding S, rolling R, the twisting law `Tw` of the views T) compiled in.
 struct Wada<const S: bool, const R: bool, const T: bool>;
 
 impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
@@ -1375,10 +1493,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         _pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1403,14 +1522,21 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
             } else {
                 None
             },
-            if T { Some(v.twist.at(k)) } else { None },
             forces,
             energy,
         );
+        if T {
+            // the model's (Wada-family) twisting law, after the pointer springs
+            let input = TwistInput::default();
+            v.laws
+                .twisting
+                .evaluate(tp, p, kin, &input, v.twist.at(k), forces, energy);
+        }
     }
 }
 
-/// LAMMPS-family slots (mindlin sliding S, sds rolling R, a twisting slot T) compiled in.
+/// LAMMPS-family slots (mindlin sliding S, sds rolling R, the twisting law `Tw` of the views T)
+/// compiled in.
 struct Lammps<const S: bool, const R: bool, const T: bool>;
 
 impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T> {
@@ -1422,10 +1548,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
         true
     }
     #[inline(always)]
-    unsafe fn evaluate<N: NormalModel>(
-        v: &Views<'_, N>,
+    unsafe fn evaluate<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
         k: usize,
         p: &PairParams,
+        tp: &Tw::Pair,
         pull_off: f64,
         kin: &ContactKinematics,
         forces: &mut ContactForces,
@@ -1433,11 +1560,13 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
     ) {
         lammps_tangential::evaluate(
             &v.plan.lammps,
-            &p.props,
+            p,
             pull_off,
             kin,
             if S { Some(v.sliding.at(k)) } else { None },
             if R { Some(v.rolling.at(k)) } else { None },
+            v.laws.twisting,
+            tp,
             if T { Some(v.twist.at(k)) } else { None },
             forces,
             energy,
@@ -1463,7 +1592,9 @@ impl TangentialKind {
         let (w, l) = (&plan.wada, &plan.lammps);
         let mindlin = matches!(l.sliding, Some(Sliding::Mindlin { .. }));
         let sds = matches!(l.rolling, Some(Rolling::Sds { .. }));
-        let lt = matches!(l.twisting, Some(Twisting::Marshall | Twisting::Sds { .. }));
+        let lt = l
+            .twisting
+            .is_some_and(|t| t.family() == TwistFamily::Lammps);
         if generic {
             TangentialKind::Planned
         } else if !plan.any() {
@@ -1484,8 +1615,8 @@ impl TangentialKind {
 /// As [`pair`].
 #[cold]
 #[inline(never)]
-unsafe fn break_contact<N: NormalModel>(
-    v: &Views<'_, N>,
+unsafe fn break_contact<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
     k: usize,
     np: &N::Pair,
     overlap: f64,
@@ -1498,7 +1629,10 @@ unsafe fn break_contact<N: NormalModel>(
     tot.broken += 1;
     if book {
         tot.dissipated[Channel::Hysteresis] +=
-            v.law.energy_at_break(np, overlap, hist.normal.as_deref()) + *spring;
+            v.laws
+                .law
+                .energy_at_break(np, overlap, hist.normal.as_deref())
+                + *spring;
     }
     *spring = 0.0;
     *v.solver.at(k) = [0.0; 2];
@@ -1530,8 +1664,8 @@ fn reset(hist: HistoryRefs<'_>) {
 /// History of a new contact. Pointers: world n_i = −n_c, n_j = +n_c, stored in body frames.
 #[cold]
 #[inline(never)]
-fn init_history<N: NormalModel>(
-    v: &Views<'_, N>,
+fn init_history<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
     i: usize,
     j: usize,
     n: Vector3<f64>,
