@@ -334,6 +334,7 @@ fn a_checkpoint_restores_every_state_array_to_the_bit() {
             max_tension: 1.5e-7,
             max_overlap: f64::NEG_INFINITY,
             apart_for: 3,
+            extension: std::borrow::Cow::Borrowed(&[1, 2, 3]),
         };
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("checkpoint.bin");
@@ -551,7 +552,7 @@ fn cli_refuses_bad_checkpoint_flags_and_files() {
     check(
         "version.bin",
         &version,
-        &["format version 99", "reads version 1"],
+        &["format version 99", "reads versions 1 to 2"],
     );
     let mut longer = good.clone();
     longer.extend_from_slice(b"more");

@@ -125,6 +125,7 @@ record_every = 1000
         jobs: 2,
         strict: false,
         only: None,
+        checkpoint_every_s: None,
     };
     let rows = dustmd::experiment::sweep::run(&spec, out.path(), &opts, &|_| {}).unwrap();
     let mut chipped = 0;

@@ -57,6 +57,12 @@ pub struct SweepArgs {
     /// `--resume` without it does the rest. E.g. a subset that answers a question early.
     #[arg(long, value_delimiter = ',')]
     only: Option<Vec<String>>,
+    /// Checkpoint each run in flight to <out>/checkpoints/<run>.bin every this many seconds
+    /// of wall time (0 = never): `--resume` continues an interrupted run from there, with the
+    /// bits of an uninterrupted run, instead of starting it again. The file goes once the
+    /// run is logged. A checkpoint of a 2 x 4e4-monomer run is about 100 MB.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+    checkpoint_every: f64,
 }
 
 pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
@@ -72,6 +78,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
         json,
         strict,
         only,
+        checkpoint_every,
     } = args;
     use dustmd::experiment::sweep;
     if estimate {
@@ -154,12 +161,16 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
                     .map(|n| n.get())
                     .unwrap_or(1)
             });
+            if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
+                bail!("--checkpoint-every {checkpoint_every}: seconds of wall time between checkpoints, >= 0 (0 = never)");
+            }
             let opts = sweep::SweepOptions {
                 shard,
                 resume,
                 jobs,
                 strict,
                 only,
+                checkpoint_every_s: (checkpoint_every > 0.0).then_some(checkpoint_every),
             };
             let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
             let print = |r: &sweep::SweepReport<'_>| {

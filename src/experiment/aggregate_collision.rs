@@ -15,6 +15,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
 
+pub mod checkpoint;
+pub use checkpoint::{CheckpointEvery, CollisionCheckpoint};
+
 /// Motion per step at the impact speed allowed by the default dt of an aggregate collision, in
 /// units of δ_c (δ_y for Thornton–Ning): `dt <= 0.5 δ_c / v`. The monomer rule
 /// ([`crate::experiment::collide::DT_PER_CRITICAL_OVERLAP`], 0.005) is set for the break error
@@ -523,9 +526,59 @@ struct CollisionObserver<'a> {
     apart_for: u64,
     dump: Option<Frames<'a>>,
     progress: &'a mut dyn FnMut(&Progress),
+    checkpoint: Option<Checkpointing<'a>>,
+}
+
+/// A collision observer's checkpoint writing.
+struct Checkpointing<'a> {
+    target: &'a CollisionCheckpoint,
+    identity: crate::experiment::run::checkpoint::SceneIdentity,
+    energy_initial: crate::engine::observe::EnergyBudget,
+    /// Start of this invocation, and wall time of the run before it (s).
+    start: Instant,
+    wall_before: f64,
+    last_write: Instant,
 }
 
 impl CollisionObserver<'_> {
+    /// Write the checkpoint if one is due (at a stop-rule check, every [`CHECK_EVERY`] steps).
+    fn checkpoint(&mut self, sim: &Simulation) -> Result<()> {
+        let Some(ck) = self.checkpoint.as_mut() else {
+            return Ok(());
+        };
+        let due = match ck.target.every {
+            CheckpointEvery::Steps(n) => sim.step.is_multiple_of(n),
+            CheckpointEvery::Seconds(s) => ck.last_write.elapsed().as_secs_f64() >= s,
+        };
+        if !due {
+            return Ok(());
+        }
+        let state = checkpoint::ObserverState {
+            drift: self.drift,
+            last_change: self.last_change,
+            interface: self.interface.clone(),
+            channels: self.channels.clone(),
+            wall_s: ck.wall_before + ck.start.elapsed().as_secs_f64(),
+        };
+        let progress = crate::experiment::run::checkpoint::RunProgress {
+            energy_initial: ck.energy_initial,
+            rows: std::borrow::Cow::Borrowed(&[]),
+            max_tension: self.extremes.max_tension,
+            max_overlap: self.extremes.max_overlap,
+            apart_for: self.apart_for,
+            extension: std::borrow::Cow::Owned(state.encode()),
+        };
+        crate::experiment::run::checkpoint::write(
+            &ck.target.path,
+            "aggregate collision",
+            &ck.identity,
+            sim,
+            &progress,
+        )?;
+        ck.last_write = Instant::now();
+        Ok(())
+    }
+
     fn record(&mut self, sim: &Simulation) {
         let e = sim.energy();
         self.channels.push(ChannelSample {
@@ -624,7 +677,11 @@ impl Observer for CollisionObserver<'_> {
         if !sim.step.is_multiple_of(CHECK_EVERY) {
             return Ok(Control::Continue);
         }
-        Ok(self.check(sim, touched))
+        let control = self.check(sim, touched);
+        if control == Control::Continue {
+            self.checkpoint(sim)?;
+        }
+        Ok(control)
     }
 }
 
@@ -671,7 +728,45 @@ pub fn run_observed(
     strict: bool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<AggregateCollisionResult> {
+    run_resumable(c, skin, strict, progress, None)
+}
+
+/// [`run_observed`] that writes checkpoints to `checkpoint.path` (atomically) and, when that
+/// file exists, continues the run from it instead of starting it: the result has the bits of
+/// the uninterrupted run, its wall time includes the time spent before the checkpoint. The
+/// file is left in place (the caller removes it once the result is kept). A checkpoint of
+/// another collision, dustmd version or format is refused, naming the file.
+pub fn run_resumable(
+    c: &AggregateCollision,
+    skin: Option<f64>,
+    strict: bool,
+    progress: &mut dyn FnMut(&Progress),
+    checkpoint: Option<&CollisionCheckpoint>,
+) -> Result<AggregateCollisionResult> {
     let start = Instant::now();
+    if let (Some(ck), Some(t)) = (checkpoint, &c.dump) {
+        if t.every > 0 {
+            return Err(Error::param(
+                "dump",
+                format!(
+                    "a trajectory cannot be continued from the checkpoint {}",
+                    ck.path.display()
+                ),
+                "no trajectory dump in a checkpointed collision",
+            ));
+        }
+    }
+    if let Some(CollisionCheckpoint {
+        every: CheckpointEvery::Steps(0),
+        ..
+    }) = checkpoint
+    {
+        return Err(Error::param(
+            "checkpoint every",
+            "0 steps",
+            "an integer >= 1 (steps between checkpoints)",
+        ));
+    }
     let sys = build(c)?;
     let miss = !paths_cross(
         &centred(&c.projectile, &c.orientation_projectile),
@@ -739,7 +834,40 @@ pub fn run_observed(
         apart_for: 0,
         dump: dump.as_mut().map(|(d, every)| Frames::new(d, *every)),
         progress,
+        checkpoint: None,
     };
+    if let Some(target) = checkpoint {
+        let identity = checkpoint::identity(c, &sim.system);
+        let mut wall_before = 0.0;
+        if target.path.exists() {
+            let ck = crate::experiment::run::checkpoint::Checkpoint::read(&target.path)?;
+            let restored = ck.restore(&mut sim, "aggregate collision", &identity, &e0)?;
+            let state = checkpoint::ObserverState::decode(&restored.extension).map_err(|m| {
+                crate::error::CheckpointError::Invalid {
+                    path: target.path.clone(),
+                    message: format!("the collision state: {m}"),
+                }
+            })?;
+            obs.extremes = Extremes {
+                max_tension: restored.max_tension,
+                max_overlap: restored.max_overlap,
+            };
+            obs.apart_for = restored.apart_for;
+            obs.drift = state.drift;
+            obs.last_change = state.last_change;
+            obs.interface = state.interface;
+            obs.channels = state.channels;
+            wall_before = state.wall_s;
+        }
+        obs.checkpoint = Some(Checkpointing {
+            target,
+            identity,
+            energy_initial: e0,
+            start,
+            wall_before,
+            last_write: Instant::now(),
+        });
+    }
     let stopped_by = if miss {
         "miss"
     } else {
@@ -754,6 +882,7 @@ pub fn run_observed(
     if c.record_every > 0 {
         obs.record(&sim);
     }
+    let wall_before = obs.checkpoint.as_ref().map_or(0.0, |ck| ck.wall_before);
     let CollisionObserver {
         drift: tracker,
         extremes: Extremes {
@@ -815,7 +944,7 @@ pub fn run_observed(
         initial_kinetic_energy: k0,
         energy_drift,
         channels,
-        wall_time_s: start.elapsed().as_secs_f64(),
+        wall_time_s: wall_before + start.elapsed().as_secs_f64(),
         max_tensile_force: max_tension.max(0.0),
         max_overlap: max_overlap.max(0.0),
         inter_body_made: interface.made,

@@ -251,6 +251,45 @@ impl DriftTracker {
         self.last = (t, e);
     }
 
+    /// Number of values of [`DriftTracker::to_state`].
+    pub const STATE_LEN: usize = 12;
+
+    /// Its state as numbers (for a checkpoint): [`DriftTracker::from_state`] restores it.
+    pub fn to_state(&self) -> [f64; Self::STATE_LEN] {
+        [
+            self.e0,
+            self.n,
+            self.st,
+            self.sy,
+            self.stt,
+            self.sty,
+            self.lo,
+            self.hi,
+            self.max_abs,
+            self.first_t,
+            self.last.0,
+            self.last.1,
+        ]
+    }
+
+    /// The tracker whose [`DriftTracker::to_state`] was `s`.
+    pub fn from_state(s: [f64; Self::STATE_LEN]) -> Self {
+        let [e0, n, st, sy, stt, sty, lo, hi, max_abs, first_t, t, e] = s;
+        DriftTracker {
+            e0,
+            n,
+            st,
+            sy,
+            stt,
+            sty,
+            lo,
+            hi,
+            max_abs,
+            first_t,
+            last: (t, e),
+        }
+    }
+
     /// The drift in a unit of `energy_scale` J named `unit`.
     pub fn finish(&self, energy_scale: f64, unit: &'static str) -> EnergyDrift {
         let den = self.n * self.stt - self.st * self.st;
@@ -645,6 +684,7 @@ impl Observer for SceneRecorder<'_> {
                     max_tension: self.extremes.max_tension,
                     max_overlap: self.extremes.max_overlap,
                     apart_for: self.apart_for,
+                    extension: Cow::Borrowed(&[]),
                 };
                 checkpoint::write(file, scene_name, identity, sim, &state)?;
             }

@@ -804,7 +804,15 @@ pub struct SweepOptions {
     /// Run only these run keys (e.g. `s0-o1-v3`) first, into the same log: a later run
     /// without it (`--resume`) does the rest. Each must be a run of the spec (and of the shard).
     pub only: Option<Vec<String>>,
+    /// Checkpoint each run in flight to `<out>/checkpoints/<key>.bin` when this much wall time
+    /// (s) has passed since its start or its last checkpoint (`None`: never). A resumed sweep
+    /// continues a run from its checkpoint, with the bits of the uninterrupted run; the file
+    /// goes once the run's row is in the log.
+    pub checkpoint_every_s: Option<f64>,
 }
+
+/// Directory of the checkpoints of runs in flight, in a sweep's output directory.
+pub const CHECKPOINTS: &str = "checkpoints";
 
 pub(crate) const LOG: &str = "runs.log.csv";
 /// Wall time of each finished run, beside the log (not in runs.csv: it depends on the machine
@@ -1103,6 +1111,18 @@ pub fn run(
             "pass --resume to continue it, or choose an empty --out",
         ));
     }
+    let in_flight = in_flight_checkpoints(out)?;
+    if !in_flight.is_empty() && !opts.resume {
+        return Err(Error::param(
+            "--resume",
+            format!(
+                "{} holds checkpoints of runs in flight ({})",
+                out.join(CHECKPOINTS).display(),
+                in_flight.join(", ")
+            ),
+            "pass --resume to continue them, or choose an empty --out",
+        ));
+    }
     let spec_copy = out.join("spec.toml");
     let have_spec = spec_copy.exists();
     if have_spec {
@@ -1180,24 +1200,50 @@ pub fn run(
     let channels_dir = out.join("channels");
     std::fs::create_dir_all(&channels_dir).map_err(|e| Error::io(&channels_dir, e))?;
     let timing = out.join(TIMING);
+    let checkpoints_dir = out.join(CHECKPOINTS);
+    if let Some(s) = opts.checkpoint_every_s {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Error::param(
+                "--checkpoint-every",
+                format!("{s} s"),
+                "a wall time > 0 s between checkpoints of a run",
+            ));
+        }
+        std::fs::create_dir_all(&checkpoints_dir).map_err(|e| Error::io(&checkpoints_dir, e))?;
+    }
+    // a run logged after its last checkpoint was written leaves the checkpoint behind
+    for key in &done_keys {
+        let stale = checkpoints_dir.join(format!("{key}.bin"));
+        if stale.exists() {
+            std::fs::remove_file(&stale).map_err(|e| Error::io(&stale, e))?;
+        }
+    }
     let run_one = |key: &RunKey| -> Result<()> {
         let began = Instant::now();
         let c = spec.collision(key, false)?;
+        let generation_s = began.elapsed().as_secs_f64();
         let monomers = c.projectile.len() + c.target.len();
-        let r = aggregate_collision::run_checked(&c, None, opts.strict).map_err(|e| match e {
-            Error::EnergyDrift {
-                max_abs,
-                unit,
-                threshold,
-                ..
-            } => Error::EnergyDrift {
-                what: format!("sweep run {}", key.name()),
-                max_abs,
-                unit,
-                threshold,
-            },
-            e => e,
-        })?;
+        let ck = opts
+            .checkpoint_every_s
+            .map(|s| aggregate_collision::CollisionCheckpoint {
+                path: checkpoints_dir.join(format!("{}.bin", key.name())),
+                every: aggregate_collision::CheckpointEvery::Seconds(s),
+            });
+        let r = aggregate_collision::run_resumable(&c, None, opts.strict, &mut |_| {}, ck.as_ref())
+            .map_err(|e| match e {
+                Error::EnergyDrift {
+                    max_abs,
+                    unit,
+                    threshold,
+                    ..
+                } => Error::EnergyDrift {
+                    what: format!("sweep run {}", key.name()),
+                    max_abs,
+                    unit,
+                    threshold,
+                },
+                e => e,
+            })?;
         if let Some(w) = r.energy_drift.warning(&format!("sweep run {}", key.name())) {
             report(&SweepReport::Warning(&w));
         }
@@ -1209,9 +1255,15 @@ pub fn run(
         let mut g = counter.lock().expect("progress lock");
         append_row(&log, &row, g.2)?;
         g.2 = false;
+        if let Some(ck) = &ck {
+            if ck.path.exists() {
+                std::fs::remove_file(&ck.path).map_err(|e| Error::io(&ck.path, e))?;
+            }
+        }
         let t = RunTiming {
             key: row.key.clone(),
-            wall_s: began.elapsed().as_secs_f64(),
+            // generation and the time before the last checkpoint included
+            wall_s: generation_s + r.wall_time_s,
             steps: row.steps,
             monomers,
         };
@@ -1245,6 +1297,25 @@ pub fn run(
     let all = check_log(spec, &log, read_log(&log)?, opts.shard)?;
     let complete = opts.shard.is_none() && all.len() == spec.runs().len();
     finish(spec, out, all, complete)
+}
+
+/// Run keys with a checkpoint in `<out>/checkpoints/` (sorted).
+pub fn in_flight_checkpoints(out: &Path) -> Result<Vec<String>> {
+    let dir = out.join(CHECKPOINTS);
+    if !dir.is_dir() {
+        return Ok(vec![]);
+    }
+    let mut keys = vec![];
+    for entry in std::fs::read_dir(&dir).map_err(|e| Error::io(&dir, e))? {
+        let path = entry.map_err(|e| Error::io(&dir, e))?.path();
+        if path.extension().is_some_and(|e| e == "bin") {
+            if let Some(stem) = path.file_stem() {
+                keys.push(stem.to_string_lossy().into_owned());
+            }
+        }
+    }
+    keys.sort();
+    Ok(keys)
 }
 
 /// Sort rows canonically, write runs.csv and (for a complete sweep) summary, fits and plots.

@@ -58,6 +58,9 @@ pub struct SweepStatus {
     pub highest_bounce: Option<f64>,
     pub shares: Vec<ChannelShares>,
     pub throughput: Option<Throughput>,
+    /// Runs in flight with a checkpoint in `checkpoints/`: (run key, steps done at the
+    /// checkpoint; `None` if the file cannot be read).
+    pub in_flight: Vec<(String, Option<u64>)>,
 }
 
 /// Read the sweep in `dir` and write its summary files over the runs finished so far.
@@ -74,7 +77,19 @@ pub fn status(dir: &Path) -> Result<SweepStatus> {
     let (spec, rows) = crate::experiment::compare::read_sweep(dir)?;
     let timing = read_timing(&dir.join(sweep::TIMING), &rows)?;
     let rows = sweep::finish(&spec, dir, rows, true)?;
-    Ok(of_rows(&spec, &rows, timing))
+    let mut s = of_rows(&spec, &rows, timing);
+    let done: std::collections::HashSet<&str> = rows.iter().map(|r| r.key.as_str()).collect();
+    for key in sweep::in_flight_checkpoints(dir)? {
+        if done.contains(key.as_str()) {
+            continue;
+        }
+        let file = dir.join(sweep::CHECKPOINTS).join(format!("{key}.bin"));
+        let step = crate::experiment::run::checkpoint::Checkpoint::read(&file)
+            .ok()
+            .map(|c| c.step());
+        s.in_flight.push((key, step));
+    }
+    Ok(s)
 }
 
 /// The status of a spec's finished `rows` (and the timing of some of them).
@@ -112,6 +127,7 @@ pub fn of_rows(spec: &SweepSpec, rows: &[RunRow], throughput: Option<Throughput>
         highest_bounce,
         shares,
         throughput,
+        in_flight: vec![],
     }
 }
 
@@ -191,6 +207,12 @@ pub fn status_text(s: &SweepStatus) -> String {
             }
         }
         None => out.push_str("throughput: no timing.csv line for a finished run\n"),
+    }
+    for (key, step) in &s.in_flight {
+        out.push_str(&match step {
+            Some(n) => format!("in flight: {key}, checkpointed at step {n} (--resume continues it)\n"),
+            None => format!("in flight: {key}, its checkpoint is unreadable (remove it to start the run again)\n"),
+        });
     }
     out
 }

@@ -43,7 +43,10 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Version of the checkpoint format written and read by this build.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
+
+/// Oldest format version this build still reads (version 1 has no extension section).
+pub const OLDEST_FORMAT_VERSION: u32 = 1;
 
 /// First bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"DUSTMDCK";
@@ -109,6 +112,18 @@ pub struct SceneIdentity {
 impl SceneIdentity {
     /// Identity of `scene`, from the system it built at t = 0 (`initial`) and its dt (s).
     pub fn new(scene: &Scene, initial: &System, dt: f64) -> Self {
+        SceneIdentity::of_system(
+            &format!("{:?}", scene.material),
+            initial,
+            dt,
+            format!("{:?}", scene.run),
+        )
+    }
+
+    /// Identity of a run that has no scene file (an aggregate collision of a sweep): the
+    /// material as printed by `Debug`, the system at t = 0, the time step (s) and the run
+    /// settings as text (what the stop rules and outputs depend on).
+    pub fn of_system(material: &str, initial: &System, dt: f64, run: String) -> Self {
         let p = &initial.particles;
         let mut h = Fnv::new();
         let v3 = |v: &[Vector3<f64>]| v.iter().flat_map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
@@ -130,8 +145,8 @@ impl SceneIdentity {
         let mut m = Fnv::new();
         m.bytes(
             format!(
-                "{:?}|{:?}|{:?}|{:?}|{:?}",
-                scene.material,
+                "{}|{:?}|{:?}|{:?}|{:?}",
+                material,
                 initial.model.spec,
                 initial.model.materials,
                 initial.model.types,
@@ -147,7 +162,7 @@ impl SceneIdentity {
             dt_bits: dt.to_bits(),
             initial_state,
             model: m.0,
-            run: format!("{:?}", scene.run),
+            run,
         }
     }
 
@@ -201,37 +216,41 @@ pub struct RunProgress<'a> {
     pub max_overlap: f64,
     /// Consecutive steps the bodies have been apart (stop rule `separated`).
     pub apart_for: u64,
+    /// State of the run loop beyond these (format version 2; empty for `dustmd run`): the
+    /// observers of an aggregate collision in a sweep encode theirs here.
+    pub extension: Cow<'a, [u8]>,
 }
 
 // ------------------------------------------------------------------------- encoding
 
-/// Encoder of the payload.
+/// Encoder of the payload (also of the state of other run loops: see
+/// [`RunProgress::extension`]).
 #[derive(Default)]
-struct Writer {
-    buf: Vec<u8>,
+pub(crate) struct Writer {
+    pub(crate) buf: Vec<u8>,
 }
 
 impl Writer {
-    fn u8(&mut self, v: u8) {
+    pub(crate) fn u8(&mut self, v: u8) {
         self.buf.push(v);
     }
-    fn u32(&mut self, v: u32) {
+    pub(crate) fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
-    fn u64(&mut self, v: u64) {
+    pub(crate) fn u64(&mut self, v: u64) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
-    fn f64(&mut self, v: f64) {
+    pub(crate) fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
     }
-    fn str(&mut self, s: &str) {
+    pub(crate) fn str(&mut self, s: &str) {
         self.u64(s.len() as u64);
         self.buf.extend_from_slice(s.as_bytes());
     }
-    fn put<T: Persist>(&mut self, v: &T) {
+    pub(crate) fn put<T: Persist>(&mut self, v: &T) {
         v.put(self);
     }
-    fn slice<T: Persist>(&mut self, v: &[T]) {
+    pub(crate) fn slice<T: Persist>(&mut self, v: &[T]) {
         self.u64(v.len() as u64);
         for x in v {
             x.put(self);
@@ -240,15 +259,20 @@ impl Writer {
 }
 
 /// Decoder of the payload; errors name what was being read.
-struct Reader<'a> {
+pub(crate) struct Reader<'a> {
     bytes: &'a [u8],
     pos: usize,
 }
 
-type Decoded<T> = std::result::Result<T, String>;
+pub(crate) type Decoded<T> = std::result::Result<T, String>;
 
 impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize, what: &str) -> Decoded<&'a [u8]> {
+    /// A reader of `bytes` from their start.
+    pub(crate) fn new(bytes: &'a [u8]) -> Self {
+        Reader { bytes, pos: 0 }
+    }
+
+    pub(crate) fn take(&mut self, n: usize, what: &str) -> Decoded<&'a [u8]> {
         if self.bytes.len() - self.pos < n {
             return Err(format!(
                 "truncated inside {what} (byte {} of a {}-byte payload)",
@@ -260,28 +284,28 @@ impl<'a> Reader<'a> {
         self.pos += n;
         Ok(s)
     }
-    fn u8(&mut self, what: &str) -> Decoded<u8> {
+    pub(crate) fn u8(&mut self, what: &str) -> Decoded<u8> {
         Ok(self.take(1, what)?[0])
     }
-    fn u32(&mut self, what: &str) -> Decoded<u32> {
+    pub(crate) fn u32(&mut self, what: &str) -> Decoded<u32> {
         Ok(u32::from_le_bytes(self.take(4, what)?.try_into().unwrap()))
     }
-    fn u64(&mut self, what: &str) -> Decoded<u64> {
+    pub(crate) fn u64(&mut self, what: &str) -> Decoded<u64> {
         Ok(u64::from_le_bytes(self.take(8, what)?.try_into().unwrap()))
     }
-    fn f64(&mut self, what: &str) -> Decoded<f64> {
+    pub(crate) fn f64(&mut self, what: &str) -> Decoded<f64> {
         Ok(f64::from_bits(self.u64(what)?))
     }
-    fn str(&mut self, what: &str) -> Decoded<String> {
+    pub(crate) fn str(&mut self, what: &str) -> Decoded<String> {
         let n = self.u64(what)?;
         let n = usize::try_from(n).map_err(|_| format!("{what}: length {n} too large"))?;
         let b = self.take(n, what)?;
         String::from_utf8(b.to_vec()).map_err(|_| format!("{what} is not UTF-8"))
     }
-    fn get<T: Persist>(&mut self, what: &str) -> Decoded<T> {
+    pub(crate) fn get<T: Persist>(&mut self, what: &str) -> Decoded<T> {
         T::get(self, what)
     }
-    fn vec<T: Persist>(&mut self, what: &str) -> Decoded<Vec<T>> {
+    pub(crate) fn vec<T: Persist>(&mut self, what: &str) -> Decoded<Vec<T>> {
         let n = self.u64(what)?;
         // bound the count by the bytes left before allocating
         let left = (self.bytes.len() - self.pos) as u64;
@@ -293,7 +317,7 @@ impl<'a> Reader<'a> {
         }
         (0..n).map(|_| T::get(self, what)).collect()
     }
-    fn done(&self) -> Decoded<()> {
+    pub(crate) fn done(&self) -> Decoded<()> {
         if self.pos != self.bytes.len() {
             return Err(format!(
                 "{} bytes of unknown content after the last section",
@@ -305,7 +329,7 @@ impl<'a> Reader<'a> {
 }
 
 /// A state value with a fixed little-endian encoding.
-trait Persist: Sized {
+pub(crate) trait Persist: Sized {
     /// Encoded size (bytes).
     const SIZE: usize;
     fn put(&self, w: &mut Writer);
@@ -746,6 +770,8 @@ pub fn write(
     w.f64(progress.max_tension);
     w.f64(progress.max_overlap);
     w.u64(progress.apart_for);
+    w.u64(progress.extension.len() as u64);
+    w.buf.extend_from_slice(&progress.extension);
 
     let payload = w.buf;
     let mut bytes = Vec::with_capacity(HEADER + payload.len() + TRAILER);
@@ -795,9 +821,9 @@ impl Checkpoint {
             )));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if version != FORMAT_VERSION {
+        if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(bad(format!(
-                "format version {version}; this dustmd reads version {FORMAT_VERSION} \
+                "format version {version}; this dustmd reads versions {OLDEST_FORMAT_VERSION} to {FORMAT_VERSION} \
                  (write a new checkpoint with this dustmd)"
             )));
         }
@@ -824,10 +850,10 @@ impl Checkpoint {
                 h.0
             )));
         }
-        Checkpoint::decode(&body[HEADER..], path).map_err(bad)
+        Checkpoint::decode(&body[HEADER..], version, path).map_err(bad)
     }
 
-    fn decode(payload: &[u8], path: &Path) -> Decoded<Checkpoint> {
+    fn decode(payload: &[u8], version: u32, path: &Path) -> Decoded<Checkpoint> {
         let mut r = Reader {
             bytes: payload,
             pos: 0,
@@ -877,6 +903,14 @@ impl Checkpoint {
                 max_tension: r.f64("the largest tension")?,
                 max_overlap: r.f64("the largest overlap")?,
                 apart_for: r.u64("the steps apart")?,
+                extension: Cow::Owned(if version >= 2 {
+                    let n = r.u64("the run-loop state")?;
+                    let n = usize::try_from(n)
+                        .map_err(|_| format!("the run-loop state: length {n} too large"))?;
+                    r.take(n, "the run-loop state")?.to_vec()
+                } else {
+                    vec![]
+                }),
             },
         };
         r.done()?;
