@@ -24,6 +24,7 @@ const CASES: &[&str] = &[
     "agg_lammps",
     "agg_lammps_damped",
     "agg_liggghts",
+    "agg_liggghts_tn",
     "jkr_headon_damped",
     "jkr_headon_undamped",
     "jkr_pulloff",
@@ -88,6 +89,11 @@ fn recorded_agg_lammps_damped() {
 #[test]
 fn recorded_agg_liggghts() {
     recorded("agg_liggghts");
+}
+
+#[test]
+fn recorded_agg_liggghts_tn() {
+    recorded("agg_liggghts_tn");
 }
 
 #[test]
@@ -191,6 +197,11 @@ fn live_agg_lammps_damped() {
 #[test]
 fn live_agg_liggghts() {
     live("agg_liggghts");
+}
+
+#[test]
+fn live_agg_liggghts_tn() {
+    live("agg_liggghts_tn");
 }
 
 #[test]

@@ -257,7 +257,8 @@ fn liggghts_refuses_what_it_cannot_express_naming_the_slot() {
             "`model.rolling`",
         ),
         (
-            scene_text(hertz, "").replace("0.6001e-6, 0, 0]]\n[run]", "0.5999e-6, 0, 0]]\n[run]"),
+            // 0.9 nm overlap (touching exactly, or below 6e-12 m, is a contact just made)
+            scene_text(hertz, "").replace("0.6001e-6, 0, 0]]\n[run]", "0.599e-6, 0, 0]]\n[run]"),
             Some(tn),
             "start in contact",
         ),
@@ -501,4 +502,40 @@ fn decks_reverse_the_prescribed_motion_after_n_steps() {
             "a body at rest stays at rest, written without -0: {input}"
         );
     }
+}
+
+/// A thornton_ning pair may start with a contact just made (overlap below
+/// `TN_TOUCH_OVERLAP` r, as the lattice contacts of `agg_liggghts_tn`), not deeper in contact.
+#[test]
+fn thornton_ning_may_start_with_a_contact_just_made() {
+    let tn = ThorntonNingDeckParams {
+        yield_ratio: 0.05,
+        surface_energy_gamma: 0.02,
+        restitution_dummy: 0.9,
+        friction_dummy: 0.0,
+    };
+    let hertz = "normal = { kind = \"hertz\" }";
+    // silica, r = 0.6 µm: the limit is 6e-12 m
+    let limit = dustmd::harness::liggghts::TN_TOUCH_OVERLAP * 0.6e-6;
+    assert!((limit - 6e-12).abs() < 1e-20, "{limit}");
+    let at = |overlap: f64| {
+        scene_text(hertz, "")
+            .replace("[[-0.6001e-6, 0, 0]]", "[[0, 0, 0]]")
+            .replace(
+                "[[0.6001e-6, 0, 0]]",
+                &format!("[[{:e}, 0, 0]]", 1.2e-6 - overlap),
+            )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("touch.toml");
+    std::fs::write(&p, at(1e-12)).unwrap();
+    let sc = Scene::from_file(&p).unwrap();
+    let mut o = LiggghtsDeckOptions::named("x");
+    o.thornton_ning = Some(tn);
+    write_liggghts_deck(&sc, &o).unwrap();
+    let e = liggghts_err(&at(2e-11), Some(tn));
+    assert!(
+        e.contains("start in contact") && e.contains("6e-12 m"),
+        "{e}"
+    );
 }

@@ -227,6 +227,20 @@ impl Run {
     }
 }
 
+/// Force of body 2 on body 1 along the line of their centres of mass (N, attraction positive):
+/// the total force on body 1's atoms (their internal forces cancel) projected on
+/// x_cm,2 − x_cm,1, as the decks' `tension` variable ([`deck::column_variables`]).
+pub fn tension_between_bodies(sim: &Simulation, members: &[Vec<usize>]) -> f64 {
+    let p = &sim.system.particles;
+    let (_, x1, _) = centre_of_mass(p, &members[0]);
+    let (_, x2, _) = centre_of_mass(p, &members[1]);
+    let f1 = members[0]
+        .iter()
+        .fold(nalgebra::Vector3::zeros(), |f, &k| f + p.force[k]);
+    let sep = x2 - x1;
+    f1.dot(&sep) / sep.norm()
+}
+
 /// See [`Run::engine`]. `reverse_at`: the prescribed particles' velocities are negated after
 /// that many steps (as the decks' second `fix move`).
 pub fn engine_trace(
@@ -285,11 +299,14 @@ pub fn engine_trace(
     };
     let mut rows = vec![row(&sim)];
     let (mut max_tension, mut max_overlap) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let body_tension = deck::body_tension(nb, na);
     let mut track = |sim: &Simulation| {
         if na == 2 {
             let (o, f) = pair(sim);
             max_tension = max_tension.max(-f);
             max_overlap = max_overlap.max(o);
+        } else if body_tension {
+            max_tension = max_tension.max(tension_between_bodies(sim, &members));
         }
     };
     track(&sim);
@@ -319,6 +336,9 @@ pub fn engine_trace(
     if na == 2 {
         end.insert("max_tension".to_string(), max_tension);
         end.insert("max_overlap".to_string(), max_overlap);
+    } else if body_tension {
+        // the decks' running maximum starts at 0 (LIGGGHTS ave/histo) or is read as >= 0
+        end.insert("max_tension".to_string(), max_tension.max(0.0));
     }
     Ok(EngineRun {
         out: DeckOutput {

@@ -6,12 +6,14 @@
 //! # dustmd v1 <code>: step time b1_x b1_y b1_z b1_vx b1_vy b1_vz [b2_...] [fx1 fy1 fz1] [overlap fn1]
 //! <one row of numbers every `print_every` steps, step 0 included for LAMMPS>
 //! <the final state again as a row>
-//! # end steps=<N> [max_tension=<N> max_overlap=<m>]
+//! # end steps=<N> [max_tension=<N> [max_overlap=<m>]]
 //! ```
 //! SI units: s, m, m/s, N. `bK_*` are the centre of mass position/velocity of body K (its atom
 //! type); `fx1..` the total force on atom 1; for a two-atom scene `overlap` = r1 + r2 − |x1 − x2|
 //! and `fn1` = f1·(x1 − x2)/|x1 − x2| (normal force on atom 1, repulsive positive), so the
-//! tension is −fn1.
+//! tension is −fn1. For two bodies of more than two atoms in all, `max_tension` is the largest
+//! [`body_tension`] over every step: the net force of body 2 on body 1 along the line of their
+//! centres of mass, attraction positive.
 
 use super::error::{HarnessError, Result};
 use crate::scene::{Scene, Stop};
@@ -90,6 +92,12 @@ pub fn columns(bodies: usize, atoms: usize) -> Vec<String> {
     c
 }
 
+/// Whether a deck of `bodies` bodies and `atoms` atoms tracks the tension between the bodies
+/// (variable `tension`, [`column_variables`]): two bodies of more than two atoms in all.
+pub fn body_tension(bodies: usize, atoms: usize) -> bool {
+    bodies == 2 && atoms > 2
+}
+
 /// Variable definitions (LAMMPS/LIGGGHTS `variable … equal`) behind the columns, one per line,
 /// and the names to print in column order (after step and time).
 pub fn column_variables(
@@ -138,6 +146,21 @@ pub fn column_variables(
         defs.push("variable        tension equal -v_fn1".into());
         names.push("overlap".into());
         names.push("fn1".into());
+    }
+    if body_tension(bodies, atoms) {
+        // the force of body 2 on body 1 is the total force on body 1 (its internal forces
+        // cancel), `fcm(group, dim)`; the same sums in `harness::cases::engine_trace`
+        for d in ["x", "y", "z"] {
+            defs.push(format!("variable        sep_{d} equal v_b2_{d}-v_b1_{d}"));
+        }
+        defs.push(
+            "variable        sep equal sqrt(v_sep_x*v_sep_x+v_sep_y*v_sep_y+v_sep_z*v_sep_z)"
+                .into(),
+        );
+        defs.push(
+            "variable        tension equal (fcm(b1,x)*v_sep_x+fcm(b1,y)*v_sep_y+fcm(b1,z)*v_sep_z)/v_sep   # force of body 2 on body 1 along the line of centres, N, attraction > 0"
+                .into(),
+        );
     }
     (defs, names)
 }

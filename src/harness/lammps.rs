@@ -420,6 +420,13 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
         );
         let _ = writeln!(w, "fix             omax all vector 1 v_overlap");
     }
+    let body_tension = deck::body_tension(n_bodies, n_atoms);
+    if body_tension {
+        let _ = writeln!(
+            w,
+            "fix             tmax all vector 1 v_tension   # every step, for the maximum tension between the bodies"
+        );
+    }
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
     if let Some(every) = opts.trajectory_every {
         let cols = crate::output::dump::LAMMPS_COLUMNS;
@@ -434,6 +441,8 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     }
     let end = if rsum.is_some() {
         "# end steps=$(step) max_tension=$(max(f_tmax):%.17g) max_overlap=$(max(f_omax):%.17g)"
+    } else if body_tension {
+        "# end steps=$(step) max_tension=$(max(f_tmax):%.17g)"
     } else {
         "# end steps=$(step)"
     };

@@ -14,9 +14,10 @@
 //! (otherwise E > 1e9 Pa is refused in SI); `surfaceEnergy` is the work of adhesion w = 2γ;
 //! `coefficientYieldRatio` must lie in [0, 1] (its error message names the Poisson ratio);
 //! `coefficientRestitution` (0.05 < e ≤ 1) and `coefficientFriction` are required even when
-//! only the tangential model uses them; `thornton_ning` pairs must start separated (an initially
-//! overlapped pair gets a wrong force; hertz + sjkr, a function of the overlap alone, may start in
-//! contact); `communicate single vel yes`; the `thornton_ning` yield stress must be positive
+//! only the tangential model uses them; `thornton_ning` pairs must start separated or with a
+//! contact just made (overlap below [`TN_TOUCH_OVERLAP`] r: an initially overlapped pair is loaded
+//! in one increment and gets a wrong force; hertz + sjkr, a function of the overlap alone, may
+//! start in contact); `communicate single vel yes`; the `thornton_ning` yield stress must be positive
 //! (`Invalid yield stress` otherwise); no `format float` in `dump_modify` (one whole-line format).
 
 use super::deck::{self, num};
@@ -30,6 +31,13 @@ use crate::material::PairProperties;
 use crate::output::data_file::DataWriteOptions;
 use crate::scene::Scene;
 use std::fmt::Write as _;
+
+/// Largest overlap, in units of the smallest monomer radius, at which a `thornton_ning` pair may
+/// start in contact (6e-12 m for silica, r = 0.6 µm): LIGGGHTS (and the engine's liggghts
+/// variant) load a contact in one increment from (δ = 0, F = −8F_c/9) at its first evaluation,
+/// which is the contact's state only for an overlap no larger than first touch overshoots zero
+/// in a collision (v dt: 6e-12 m at 0.03 m/s with dt = 2e-10 s).
+pub const TN_TOUCH_OVERLAP: f64 = 1e-5;
 
 /// Parameters of LIGGGHTS `model thornton_ning`: taken from a scene whose normal slot is
 /// `thornton_ning` with `variant = "liggghts"`, or given explicitly (`dustmd decks --tn-*`).
@@ -238,19 +246,22 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
             }
         }
     }
-    // thornton_ning starts separated: its incremental law gives an initially overlapped pair a
-    // wrong force (hertz + sjkr depends on the overlap alone and may start in contact)
+    // thornton_ning starts separated or with contacts just made: its incremental law loads an
+    // initially overlapped pair in one increment from (0, −8F_c/9), right only for an overlap
+    // as small as a contact made during a run overshoots touch by (hertz + sjkr depends on the
+    // overlap alone and may start in contact)
     if tn.is_none() {
         return Ok(());
     }
     let sys = scene.build_system();
+    let touch = TN_TOUCH_OVERLAP * sys.min_radius();
     let p = &sys.particles;
     let mut nl = NeighborList::new(1e-3 * sys.min_radius());
     nl.build(&p.position, &p.radius);
     for k in 0..nl.len() {
         let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
         let d = (p.position[i] - p.position[j]).norm();
-        if d <= p.radius[i] + p.radius[j] {
+        if d <= p.radius[i] + p.radius[j] - touch {
             return Err(unsupported(
                 scene,
                 "bodies",
@@ -258,7 +269,10 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
                     "particles {i} and {j} start in contact (gap {} m); LIGGGHTS 3.8 thornton_ning gives an initially overlapped pair a wrong force (its law is incremental from first touch)",
                     num(d - p.radius[i] - p.radius[j])
                 ),
-                "all pairs separated at t = 0 (positive surface gap) with thornton_ning; hertz (+ sjkr) may start in contact",
+                &format!(
+                    "with thornton_ning every pair separated at t = 0 or overlapping by less than {TN_TOUCH_OVERLAP:e} r = {} m (a contact just made); hertz (+ sjkr) may start in contact",
+                    num(touch)
+                ),
             ));
         }
     }
@@ -504,13 +518,26 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     }
     let title = format!("# {} liggghts: {}", deck::OUTPUT_FORMAT, columns.join(" "));
     let _ = writeln!(w, "fix             out all print {print_every} \"{row}\" file {output_file} screen no title \"{title}\"");
+    let body_tension = deck::body_tension(nt, n_atoms);
+    if body_tension {
+        // no `fix vector` in LIGGGHTS: the running maximum of ave/histo's statistics (its 4th
+        // value, the largest sample so far, starting from 0), sampled every step
+        let _ = writeln!(
+            w,
+            "fix             tmax all ave/histo 1 1 1 -1 1 1 v_tension ave running   # f_tmax[4]: largest tension between the bodies so far (>= 0)"
+        );
+    }
     deck::write_run(
         w,
         &plan,
         scene,
         "custom step atoms ke",
         &row,
-        "# end steps=${stp}",
+        if body_tension {
+            "# end steps=${stp} max_tension=$(f_tmax[4])"
+        } else {
+            "# end steps=${stp}"
+        },
         opts.reverse_motion_at,
     );
     let dump_file = opts.final_dump.then(|| format!("{name}.dump"));

@@ -82,10 +82,16 @@ pub struct Generator {
     pub orientation_seeds: [u64; 2],
     /// Surface gap of the closest pair (m).
     pub gap: f64,
+    /// Overlap of the lattice contacts (m). Without it: the normal law's force-free overlap
+    /// (JKR δ0, Hertz + sjkr δ_eq). Thornton–Ning has none (its force depends on the loading
+    /// path): its aggregates are built with contacts just made, at an overlap below
+    /// [`crate::harness::liggghts::TN_TOUCH_OVERLAP`] r, as a contact made during a run.
+    #[serde(default)]
+    pub contact_overlap: Option<f64>,
 }
 
 /// Quantities with a tolerance.
-pub const TOLERANCES: &[&str] = &["e", "e_v", "reproduce"];
+pub const TOLERANCES: &[&str] = &["e", "e_v", "max_tension", "reproduce"];
 
 fn spec(case: &Case) -> &AggregateSpec {
     case.spec.aggregate.as_ref().expect("validated")
@@ -112,7 +118,7 @@ pub(super) fn validate(case: &Case) -> Result<()> {
             "at least 2 monomers per aggregate",
         ));
     }
-    for k in ["e", "e_v", "reproduce"] {
+    for &k in TOLERANCES {
         if case.spec.tolerance[k].ulp_spread_factor.is_none() {
             return Err(case.err(
                 &format!("tolerance.{k}"),
@@ -144,14 +150,30 @@ pub fn data_file(case: &Case) -> Result<(String, String)> {
     let s = spec(case);
     let g = &s.generator;
     let (m, model) = material(case)?;
-    // contacts at the normal law's force-free overlap (JKR δ0, Hertz + sjkr δ_eq)
-    let geometry = Geometry::at_rest(&m, &model).map_err(|e| {
-        case.err(
-            "aggregate.scene",
-            e.to_string(),
-            "a scene whose normal law has a force-free resting contact",
-        )
-    })?;
+    // contacts at the normal law's force-free overlap (JKR δ0, Hertz + sjkr δ_eq), or at the
+    // case's own overlap
+    let geometry = match g.contact_overlap {
+        Some(o) => {
+            if !(o.is_finite() && o > 0.0 && o < m.radius) {
+                return Err(case.err(
+                    "aggregate.generator.contact_overlap",
+                    format!("{o:e} m"),
+                    "an overlap > 0 m and below the monomer radius",
+                ));
+            }
+            Geometry {
+                radius: m.radius,
+                contact_distance: 2.0 * m.radius - o,
+            }
+        }
+        None => Geometry::at_rest(&m, &model).map_err(|e| {
+            case.err(
+                "aggregate.scene",
+                e.to_string(),
+                "a scene whose normal law has a force-free resting contact, or [aggregate.generator] contact_overlap",
+            )
+        })?,
+    };
     let mut aggs = vec![];
     for k in 0..2 {
         let mut a = aggregate::generate(&GenSpec {
@@ -325,6 +347,10 @@ pub struct Sample {
     /// e (with rotation) and e_v; NaN unless a bounce.
     pub e: f64,
     pub e_v: f64,
+    /// Largest tension between the bodies over every step (N, >= 0): the net force of body 2
+    /// on body 1 along the line of centres, attraction positive, as each code computes it
+    /// itself (`fcm` of body 1's group; [`crate::harness::deck::body_tension`]).
+    pub max_tension: f64,
 }
 
 /// Analyse a final state (particles of the scene's system with the final positions,
@@ -365,7 +391,13 @@ pub fn analyse(scene: &Scene, p: &Particles, v: f64) -> Sample {
         fragments: c.sizes.iter().take(5).cloned().collect(),
         e,
         e_v,
+        max_tension: f64::NAN,
     }
+}
+
+/// The `max_tension` of an output's `# end` line (NaN when it has none).
+fn end_max_tension(out: &crate::harness::parse::DeckOutput) -> f64 {
+    out.end.get("max_tension").copied().unwrap_or(f64::NAN)
 }
 
 /// The final state of a LAMMPS dump (`write_dump … custom`, [`FINAL_DUMP_COLUMNS`]) over the
@@ -434,12 +466,22 @@ fn lammps_sample(case: &Case, run: &Run, out: &RefOutput, v: f64) -> Result<Samp
         text,
         &case.recorded_path(&format!("{}.dump", run.name)),
     )?;
-    Ok(analyse(&run.scene, &p, v))
+    Ok(Sample {
+        max_tension: end_max_tension(&out.out),
+        ..analyse(&run.scene, &p, v)
+    })
 }
 
 fn engine_sample(ctx: &Ctx, run: &Run, v: f64) -> Result<Sample> {
     let eng = ctx.engine(run)?;
-    Ok(analyse(&run.scene, &eng.sim.system.particles, v))
+    Ok(engine_sample_of(&eng, run, v))
+}
+
+fn engine_sample_of(eng: &crate::harness::cases::EngineRun, run: &Run, v: f64) -> Sample {
+    Sample {
+        max_tension: end_max_tension(&eng.out),
+        ..analyse(&run.scene, &eng.sim.system.particles, v)
+    }
 }
 
 /// e_v of the two bodies as a code computes it itself: |V_1 − V_2|/v from the centre-of-mass
@@ -474,12 +516,15 @@ pub struct SpreadAtSpeed {
     /// Largest |e_k − e_0|/|e_0| over the one-coordinate 1-ulp copies of both codes.
     pub ulp_spread_e: f64,
     pub ulp_spread_e_v: f64,
+    pub ulp_spread_max_tension: f64,
     /// The same over the translated (rounding) copies.
     pub rounding_spread_e: f64,
     pub rounding_spread_e_v: f64,
+    pub rounding_spread_max_tension: f64,
     /// The larger of the two: what the tolerance multiplies.
     pub spread_e: f64,
     pub spread_e_v: f64,
+    pub spread_max_tension: f64,
     /// True when a copy's outcome or fragment sizes differ from its unperturbed run.
     pub outcome_sensitive: bool,
 }
@@ -531,9 +576,10 @@ fn sample_checks(
     test: &Sample,
     reference: &Sample,
     sp: &SpreadAtSpeed,
-    (factor_e, factor_ev): (f64, f64),
+    (factor_e, factor_ev, factor_t): (f64, f64, f64),
 ) -> Vec<Check> {
     let (tol_e, tol_ev) = (factor_e * sp.spread_e, factor_ev * sp.spread_e_v);
+    let tol_t = factor_t * sp.spread_max_tension;
     let name = &case.name;
     let label = recorded_label(case.code());
     let at = format!("v = {} m/s", num(v));
@@ -545,13 +591,26 @@ fn sample_checks(
             format!("{} {:?}", x.outcome, x.fragments)
         }
     };
-    let mut c = vec![Check::text(
-        name,
-        format!("{prefix}outcome, {at}"),
-        &show(test),
-        &show(reference),
-        &label,
-    )];
+    let mut c = vec![
+        Check::text(
+            name,
+            format!("{prefix}outcome, {at}"),
+            &show(test),
+            &show(reference),
+            &label,
+        ),
+        Check::number(
+            name,
+            format!(
+                "{prefix}max tension between the bodies (N, every step; each code's own fcm), {at} (spread: 1-ulp {:.1e}, rounding {:.1e})",
+                sp.ulp_spread_max_tension, sp.rounding_spread_max_tension
+            ),
+            test.max_tension,
+            reference.max_tension,
+            &label,
+            tol_t,
+        ),
+    ];
     if test.outcome == "bounce" || reference.outcome == "bounce" {
         c.push(Check::number(
             name,
@@ -629,7 +688,7 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
     for (run, &v) in runs(case)?.iter().zip(&spec(case).speeds) {
         let sp = spread_at(case, &rec_spread, v)?;
         let engine = ctx.engine(run)?;
-        let eng = analyse(&run.scene, &engine.sim.system.particles, v);
+        let eng = engine_sample_of(&engine, run, v);
         let recorded = case.recorded(run)?;
         let lmp = lammps_sample(case, run, &recorded, v)?;
         checks.extend(sample_checks(
@@ -639,7 +698,11 @@ pub(super) fn engine_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             &eng,
             &lmp,
             &sp,
-            (factor(case, "e"), factor(case, "e_v")),
+            (
+                factor(case, "e"),
+                factor(case, "e_v"),
+                factor(case, "max_tension"),
+            ),
         ));
         if sp.outcome_sensitive {
             checks.push(chaotic_check(case, v, &eng, &sp));
@@ -694,7 +757,7 @@ pub(super) fn live_checks(ctx: &Ctx) -> Result<Vec<Check>> {
             &live_s,
             &rec_s,
             &sp,
-            (f, f),
+            (f, f, f),
         ));
     }
     Ok(checks)
@@ -745,12 +808,14 @@ pub(super) fn update(ctx: &Ctx, w: &mut Writer) -> Result<()> {
         let n_rnd = 1 + s.perturbations..1 + s.perturbations + s.translations.len();
         let (ue, uev) = (
             spread(&sets, n_ulp.clone(), |x| x.e),
-            spread(&sets, n_ulp, |x| x.e_v),
+            spread(&sets, n_ulp.clone(), |x| x.e_v),
         );
+        let ut = spread(&sets, n_ulp.clone(), |x| x.max_tension);
         let (re, rev) = (
             spread(&sets, n_rnd.clone(), |x| x.e),
-            spread(&sets, n_rnd, |x| x.e_v),
+            spread(&sets, n_rnd.clone(), |x| x.e_v),
         );
+        let rt = spread(&sets, n_rnd, |x| x.max_tension);
         let at = SpreadAtSpeed {
             velocity: v,
             perturbations: what,
@@ -758,19 +823,24 @@ pub(super) fn update(ctx: &Ctx, w: &mut Writer) -> Result<()> {
             ulp_spread_e_v: uev,
             rounding_spread_e: re,
             rounding_spread_e_v: rev,
+            ulp_spread_max_tension: ut,
+            rounding_spread_max_tension: rt,
             spread_e: ue.max(re),
             spread_e_v: uev.max(rev),
+            spread_max_tension: ut.max(rt),
             outcome_sensitive: sensitive,
             engine,
             reference,
         };
         ctx.progress(format!(
-            "v = {} m/s: spread of e: 1-ulp {:.2e}, rounding {:.2e}; of e_v: 1-ulp {:.2e}, rounding {:.2e}{}",
+            "v = {} m/s: spread of e: 1-ulp {:.2e}, rounding {:.2e}; of e_v: 1-ulp {:.2e}, rounding {:.2e}; of the max tension: 1-ulp {:.2e}, rounding {:.2e}{}",
             num(v),
             at.ulp_spread_e,
             at.rounding_spread_e,
             at.ulp_spread_e_v,
             at.rounding_spread_e_v,
+            at.ulp_spread_max_tension,
+            at.rounding_spread_max_tension,
             if sensitive { ", outcome changes" } else { "" }
         ));
         record.speeds.push(at);
@@ -794,6 +864,7 @@ mod tests {
             fragments: vec![largest, 400 - largest],
             e: f64::NAN,
             e_v: f64::NAN,
+            max_tension: 1e-7,
         }
     }
 
@@ -807,8 +878,11 @@ mod tests {
             ulp_spread_e_v: 0.0,
             rounding_spread_e: 0.0,
             rounding_spread_e_v: 0.0,
+            ulp_spread_max_tension: 0.0,
+            rounding_spread_max_tension: 0.0,
             spread_e: 0.0,
             spread_e_v: 0.0,
+            spread_max_tension: 0.0,
             outcome_sensitive: true,
         }
     }
