@@ -1,8 +1,9 @@
 //! Model presets: a material plus a filled contact model, every value overridable in a scene.
 
 use crate::contact::{
-    ContactModel, Damping, Detach, JkrNormal, MarshallTwisting, Normal, Rolling, Sliding,
-    TwistShear, Twisting, ViscoelasticDamping, WadaTwisting,
+    ContactModel, Damping, Detach, JkrNormal, MarshallTwisting, MindlinSliding, Normal, Rolling,
+    SdsRolling, Sliding, TwistShear, Twisting, ViscoelasticDamping, WadaRolling, WadaSliding,
+    WadaTwisting,
 };
 use crate::material::{Material, PairProperties};
 
@@ -61,8 +62,8 @@ fn seizinger_model(material: &Material) -> ContactModel {
         damping: Damping::Viscoelastic(ViscoelasticDamping {
             eta: Damping::eta_from_t_vis(1.25e-11, p.effective_modulus, material.poisson_ratio),
         }),
-        sliding: Some(Sliding::Wada { modifier: 2.5 }),
-        rolling: Some(Rolling::Wada { modifier: 8.0 }),
+        sliding: Some(Sliding::Wada(WadaSliding { modifier: 2.5 })),
+        rolling: Some(Rolling::Wada(WadaRolling { modifier: 8.0 })),
         twisting: Some(Twisting::Wada(WadaTwisting {
             modifier: 1.0,
             shear: TwistShear::Reduced,
@@ -89,16 +90,16 @@ fn lammps_model(material: &Material) -> ContactModel {
             detach: Detach::Force,
         }),
         damping: Damping::None,
-        sliding: Some(Sliding::Mindlin {
+        sliding: Some(Sliding::Mindlin(MindlinSliding {
             stiffness: None,
             damping_ratio: 0.0,
             friction: 0.5,
-        }),
-        rolling: Some(Rolling::Sds {
+        })),
+        rolling: Some(Rolling::Sds(SdsRolling {
             stiffness: 4.0 * fc / p.reduced_radius,
             damping: 0.0,
             friction: 2.0 * material.critical_rolling / p.reduced_radius,
-        }),
+        })),
         twisting: Some(Twisting::Marshall(MarshallTwisting)),
     }
 }
@@ -116,8 +117,14 @@ mod tests {
             }
             _ => panic!("damping"),
         }
-        assert_eq!(m.rolling, Some(Rolling::Wada { modifier: 8.0 }));
-        assert_eq!(m.sliding, Some(Sliding::Wada { modifier: 2.5 }));
+        assert_eq!(
+            m.rolling,
+            Some(Rolling::Wada(WadaRolling { modifier: 8.0 }))
+        );
+        assert_eq!(
+            m.sliding,
+            Some(Sliding::Wada(WadaSliding { modifier: 2.5 }))
+        );
         assert!(m.validate().is_ok());
         // derived values follow the material
         let mut soft = Material::SILICA;
@@ -129,11 +136,11 @@ mod tests {
             _ => panic!("damping"),
         }
         match lammps_silica().model().rolling {
-            Some(Rolling::Sds {
+            Some(Rolling::Sds(SdsRolling {
                 stiffness,
                 friction,
                 ..
-            }) => {
+            })) => {
                 assert!((stiffness - 0.754).abs() < 1e-3);
                 assert!((friction - 2.0 * 2e-9 / 0.3e-6).abs() < 1e-12);
             }

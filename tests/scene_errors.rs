@@ -218,6 +218,36 @@ fn every_error_class_has_a_clear_message() {
                 "rolling `epsd2`, `cdt` or none",
             ],
         ),
+        // issue 11: the sliding and rolling slots are parsed by their registered laws
+        // (`Sliding::KINDS`, `Rolling::KINDS`), each law reading its own table
+        (
+            "unknown_sliding_kind.toml",
+            &[
+                "`model.sliding.kind`",
+                "unknown kind `coulomb`",
+                "none, wada, mindlin, history",
+            ],
+        ),
+        (
+            "unknown_rolling_kind.toml",
+            &[
+                "`model.rolling.kind`",
+                "unknown kind `viscous`",
+                "none, wada, sds, epsd2, cdt",
+            ],
+        ),
+        (
+            "mindlin_negative_stiffness.toml",
+            &[
+                "`model.sliding.stiffness`",
+                "out of range",
+                "> 0 Pa (omit for 8 G*)",
+            ],
+        ),
+        (
+            "sds_without_stiffness.toml",
+            &["`model.rolling.stiffness`", "missing", "> 0 N/m"],
+        ),
     ];
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad_scenes");
     let fixtures = std::fs::read_dir(&dir).unwrap().count();

@@ -9,7 +9,7 @@ use super::twisting::{TwistFamily, TwistInput, TwistingModel};
 use super::wada::{self, WadaSlots};
 pub use super::NormalResult;
 use super::{
-    ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Rolling, Sliding,
+    ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, TangentialFamily,
 };
 
 /// Per-contact history entries of the enabled slots (None for an empty slot).
@@ -42,8 +42,12 @@ impl TangentialPlan {
     /// Resolve the tangential slots of a model.
     pub fn new(model: &ContactModel) -> Self {
         let wada = WadaSlots {
-            sliding: matches!(model.sliding, Some(Sliding::Wada { .. })),
-            rolling: matches!(model.rolling, Some(Rolling::Wada { .. })),
+            sliding: model
+                .sliding
+                .is_some_and(|s| s.family() == TangentialFamily::Wada),
+            rolling: model
+                .rolling
+                .is_some_and(|r| r.family() == TangentialFamily::Wada),
             twisting: model
                 .twisting
                 .is_some_and(|t| t.family() == TwistFamily::Wada),
@@ -121,15 +125,7 @@ pub fn tangential_planned<Tw: TwistingModel>(
     if plan.any_liggghts {
         // the LIGGGHTS family owns the sliding/rolling arrays of its slots (validated: never
         // together with mindlin/sds, nor with a twisting slot)
-        liggghts::evaluate(
-            &plan.liggghts,
-            &p.props,
-            kin,
-            sliding,
-            rolling,
-            forces,
-            energy,
-        );
+        liggghts::evaluate(&plan.liggghts, p, kin, sliding, rolling, forces, energy);
     } else if plan.any_lammps {
         lammps_tangential::evaluate(
             &plan.lammps,

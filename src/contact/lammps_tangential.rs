@@ -71,6 +71,7 @@
 
 use nalgebra::Vector3;
 
+use super::tangential::{SlotInput, TangentialFamily, LAMMPS};
 use super::twisting::{TwistFamily, TwistInput, TwistingModel};
 use super::{
     ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Rolling, Sliding,
@@ -90,46 +91,49 @@ pub struct LammpsSlots {
 }
 
 impl LammpsSlots {
-    /// The LAMMPS-family slots of a contact model (Wada variants become `None`).
+    /// The LAMMPS-family slots of a contact model (the other families' laws become `None`).
     pub fn from_model(model: &ContactModel) -> Self {
         LammpsSlots {
             sliding: model
                 .sliding
-                .filter(|s| matches!(s, Sliding::Mindlin { .. })),
-            rolling: model.rolling.filter(|r| matches!(r, Rolling::Sds { .. })),
+                .filter(|s| s.family() == TangentialFamily::Lammps),
+            rolling: model
+                .rolling
+                .filter(|r| r.family() == TangentialFamily::Lammps),
             twisting: model.twisting.filter(|t| t.family() == TwistFamily::Lammps),
         }
     }
 
     /// True when no LAMMPS-family slot is enabled.
     pub fn is_empty(&self) -> bool {
-        let s = matches!(self.sliding, Some(Sliding::Mindlin { .. }));
-        let r = matches!(self.rolling, Some(Rolling::Sds { .. }));
         let t = self
             .twisting
             .is_some_and(|t| t.family() == TwistFamily::Lammps);
-        !(s || r || t)
+        !(self.sliding.is_some() || self.rolling.is_some() || t)
     }
 }
 
 /// Result of one vector spring-dashpot-slider step.
-struct VectorStep {
+pub struct VectorStep {
     /// Force (sliding) or pseudo-force (rolling) (N).
-    force: Vector3<f64>,
+    pub force: Vector3<f64>,
     /// Cap + damping + projection loss (J).
-    loss: f64,
+    pub loss: f64,
     /// ½(k₀ − k)ξ_p·ξ₁ (J).
-    stiffness_loss: f64,
+    pub stiffness_loss: f64,
     /// ½k|ξ_n|² (J).
-    stored: f64,
+    pub stored: f64,
     /// Damper part F + kξ_n of the force (N).
-    damper: Vector3<f64>,
+    pub damper: Vector3<f64>,
 }
 
-/// One step of the LAMMPS vector spring: project/rescale, increment, trial force, cap/reset.
+/// One step of the LAMMPS vector spring (`tangential mindlin`, `rolling sds`, and a new
+/// LAMMPS-family law with a vector history): project/rescale the history `xi` onto the plane of
+/// `n`, increment by `v dt` (none at set-up, `dt == 0`), trial force `−kξ − γv`, cap/reset at
+/// `f_crit` (module doc). `k`, `k_prev`: current and previous stiffness (N/m), `gamma` (kg/s).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn vector_spring(
+pub fn vector_spring(
     xi: &mut Vector3<f64>,
     n: &Vector3<f64>,
     v: &Vector3<f64>,
@@ -260,7 +264,9 @@ fn previous_contact_radius(
 
 /// One step for a live contact. `pull_off_force` is F_c = 3πγR for JKR, 0.0 for non-adhesive
 /// normals. `shared` gives G* etc. Histories are Some exactly when the corresponding slot is
-/// enabled. The twisting law `twisting` (with its pair constants `twisting_pair`) is evaluated
+/// enabled with a law that keeps one. The sliding law (`mindlin`, `sliding/mindlin.rs`), then the
+/// rolling law (`sds`, `rolling/sds.rs`) of the LAMMPS family are evaluated with the critical
+/// normal force and the previous contact radius ([`SlotInput`]). The twisting law `twisting` (with its pair constants `twisting_pair`) is evaluated
 /// last, with the critical normal force, the previous contact radius and the mindlin
 /// coefficients ([`TwistInput`]), when it is of the LAMMPS family and `twist_history` is given.
 /// Forces and torques are ADDED to `forces` (force on j = −force_i, applied by the caller;
@@ -298,25 +304,18 @@ pub fn evaluate<Tw: TwistingModel>(
         (kin.normal_elastic_force - c_n * v_n).abs()
     };
 
-    let mindlin = match slots.sliding {
-        Some(Sliding::Mindlin {
-            stiffness,
-            damping_ratio,
-            friction,
-        }) => Some((
-            stiffness.unwrap_or(8.0 * props.effective_shear_modulus),
-            damping_ratio * c_n,
-            friction,
-        )),
-        _ => None,
-    };
+    // what the sliding law hands a twisting law that takes its coefficients (marshall)
+    let twist_coefficients = slots
+        .sliding
+        .and_then(|s| s.twist_coefficients(shared, c_n));
     let twist_needs_prev = lammps_twist && Tw::NEEDS_PREVIOUS_RADIUS;
 
     // Previous contact radius: only the a-dependent springs with a non-zero history need it.
-    let need_prev = (mindlin.is_some()
-        && sliding_history
-            .as_deref()
-            .is_some_and(|x| x.norm_squared() != 0.0))
+    let nonzero =
+        |h: &Option<&mut Vector3<f64>>| h.as_deref().is_some_and(|x| x.norm_squared() != 0.0);
+    let need_prev = (slots.sliding.is_some_and(|s| s.needs_previous_radius())
+        && nonzero(&sliding_history))
+        || (slots.rolling.is_some_and(|r| r.needs_previous_radius()) && nonzero(&rolling_history))
         || (twist_needs_prev && twist_history.as_deref().is_some_and(|&p| p != 0.0));
     let a_prev = if !need_prev || dt == 0.0 {
         a
@@ -336,65 +335,19 @@ pub fn evaluate<Tw: TwistingModel>(
             },
         )
     };
+    let input = SlotInput {
+        critical_normal_force: f_ncrit,
+        previous_contact_radius: a_prev,
+        tangential_stiffness: 0.0,
+        previous_tangential_stiffness: 0.0,
+    };
 
-    let omega_rel = kin.omega_i - kin.omega_j;
-
-    // ---- sliding: tangential mindlin ----
-    if let (Some((k_t, eta_t, mu_s)), Some(xi)) = (mindlin, sliding_history) {
-        let w = kin.radius_i * kin.omega_i + kin.radius_j * kin.omega_j;
-        let v_t = v_rel - v_n * n;
-        let v_tr = v_t - w.cross(&n);
-        let k = k_t * a;
-        let xi0 = *xi;
-        let k_prev = k_t * a_prev;
-        let step = vector_spring(xi, &n, &v_tr, dt, k, k_prev, eta_t, mu_s * f_ncrit);
-        let f = step.force;
-        forces.force_i += f;
-        // torques with the arm r − δ/2 on both bodies (both get −arm·(n × F))
-        let nxf = n.cross(&f);
-        let arm_i = kin.radius_i - 0.5 * kin.overlap;
-        let arm_j = kin.radius_j - 0.5 * kin.overlap;
-        forces.torque_i -= arm_i * nxf;
-        forces.torque_j -= arm_j * nxf;
-        // velocity at which the applied force and torques do work, vs the one the spring sees
-        let w_arm = arm_i * kin.omega_i + arm_j * kin.omega_j;
-        let v_applied = v_rel - w_arm.cross(&n);
-        // previous applied force ≈ −k₀ξ₀ + current damper part (trapezoid, see module doc)
-        let f_prev = -k_prev * xi0 + step.damper;
-        let lever = -0.5 * (f + f_prev).dot(&(v_applied - v_tr)) * dt;
-        energy.sliding += step.loss + lever;
-        energy.stiffness_change += step.stiffness_loss;
-        energy.stored += step.stored;
+    // ---- sliding (mindlin), then rolling (sds): the model's LAMMPS-family laws ----
+    if let Some(s) = slots.sliding {
+        s.evaluate_in::<LAMMPS>(shared, kin, &input, sliding_history, forces, energy);
     }
-
-    // ---- rolling: sds ----
-    if let (
-        Some(Rolling::Sds {
-            stiffness,
-            damping,
-            friction,
-        }),
-        Some(xi),
-    ) = (slots.rolling, rolling_history)
-    {
-        let r = props.reduced_radius;
-        let v_roll = r * omega_rel.cross(&n);
-        let step = vector_spring(
-            xi,
-            &n,
-            &v_roll,
-            dt,
-            stiffness,
-            stiffness,
-            damping,
-            friction * f_ncrit,
-        );
-        let torque = r * n.cross(&step.force);
-        forces.torque_i += torque;
-        forces.torque_j -= torque;
-        energy.rolling += step.loss;
-        energy.stiffness_change += step.stiffness_loss;
-        energy.stored += step.stored;
+    if let Some(r) = slots.rolling {
+        r.evaluate_in::<LAMMPS>(shared, kin, &input, rolling_history, forces, energy);
     }
 
     // ---- twisting: the model's LAMMPS-family law (marshall, sds) ----
@@ -403,7 +356,7 @@ pub fn evaluate<Tw: TwistingModel>(
             let input = TwistInput {
                 critical_normal_force: f_ncrit,
                 previous_contact_radius: a_prev,
-                mindlin,
+                mindlin: twist_coefficients,
             };
             twisting.evaluate(twisting_pair, shared, kin, &input, phi, forces, energy);
         }
@@ -481,7 +434,8 @@ pub fn twist_spring(
 mod tests {
     use super::*;
     use crate::contact::{
-        ContactModel, Damping, Detach, Jkr, MarshallTwisting, NoTwisting, PairParams, SdsTwisting,
+        ContactModel, Damping, Detach, Jkr, MarshallTwisting, MindlinSliding, NoTwisting,
+        PairParams, SdsRolling, SdsTwisting, WadaSliding,
     };
     use crate::material::Material;
     use nalgebra::Matrix3;
@@ -527,11 +481,11 @@ mod tests {
     }
 
     fn mindlin(damping_ratio: f64, friction: f64) -> Sliding {
-        Sliding::Mindlin {
+        Sliding::Mindlin(MindlinSliding {
             stiffness: None,
             damping_ratio,
             friction,
-        }
+        })
     }
 
     #[derive(Default)]
@@ -617,11 +571,11 @@ mod tests {
         assert!(vrel(&f.force_i, &expected) < 1e-12);
         // explicit stiffness in Pa replaces 8G*
         let slots_k = LammpsSlots {
-            sliding: Some(Sliding::Mindlin {
+            sliding: Some(Sliding::Mindlin(MindlinSliding {
                 stiffness: Some(1e10),
                 damping_ratio: 0.0,
                 friction: 0.5,
-            }),
+            })),
             ..slots
         };
         let mut h = Hist::default();
@@ -639,11 +593,11 @@ mod tests {
         let (k_roll, mu_roll) = (0.754, 5.33e-3);
         let slots = LammpsSlots {
             sliding: Some(mindlin(0.0, 0.5)),
-            rolling: Some(Rolling::Sds {
+            rolling: Some(Rolling::Sds(SdsRolling {
                 stiffness: k_roll,
                 damping: 0.0,
                 friction: mu_roll,
-            }),
+            })),
             twisting: None,
         };
         let mut k = kin(&p, &j, d0, n);
@@ -781,11 +735,11 @@ mod tests {
         let (k_roll, g_roll, mu_roll) = (0.754, 2e-9, 5.33e-3);
         let slots = LammpsSlots {
             sliding: None,
-            rolling: Some(Rolling::Sds {
+            rolling: Some(Rolling::Sds(SdsRolling {
                 stiffness: k_roll,
                 damping: g_roll,
                 friction: mu_roll,
-            }),
+            })),
             twisting: None,
         };
         let overlap = 0.5 * j.equilibrium_overlap;
@@ -960,11 +914,11 @@ mod tests {
         let (k_roll, mu_roll) = (0.754, 5.33e-3);
         let slots = LammpsSlots {
             sliding: Some(mindlin(0.0, mu)),
-            rolling: Some(Rolling::Sds {
+            rolling: Some(Rolling::Sds(SdsRolling {
                 stiffness: k_roll,
                 damping: 0.0,
                 friction: mu_roll,
-            }),
+            })),
             twisting: None,
         };
         let overlap = j.equilibrium_overlap;
@@ -1128,7 +1082,7 @@ mod tests {
             } else {
                 (fne + 2.0 * fc).abs()
             };
-            if let Some(Sliding::Mindlin { friction, .. }) = slots.sliding {
+            if let Some(Sliding::Mindlin(MindlinSliding { friction, .. })) = slots.sliding {
                 caps[0] += (f.force_i.norm() >= friction * fncrit * (1.0 - 1e-9)) as usize;
                 if let Some(Twisting::Marshall(MarshallTwisting)) = slots.twisting {
                     let m = f.torque_i.dot(&k.normal).abs();
@@ -1139,7 +1093,7 @@ mod tests {
                 caps[2] +=
                     (f.torque_i.dot(&k.normal).abs() >= friction * fncrit * (1.0 - 1e-9)) as usize;
             }
-            if let Some(Rolling::Sds { friction, .. }) = slots.rolling {
+            if let Some(Rolling::Sds(SdsRolling { friction, .. })) = slots.rolling {
                 caps[1] += (h.r.norm() > 0.0
                     && f.force_i.norm() >= 0.0
                     && roll_force_norm(&f, &k, &p) >= friction * fncrit * (1.0 - 1e-9))
@@ -1180,11 +1134,11 @@ mod tests {
     fn all_slots(ratio: f64, mu: f64, twisting: Twisting, g_roll: f64) -> LammpsSlots {
         LammpsSlots {
             sliding: Some(mindlin(ratio, mu)),
-            rolling: Some(Rolling::Sds {
+            rolling: Some(Rolling::Sds(SdsRolling {
                 stiffness: 0.754,
                 damping: g_roll,
                 friction: 5.33e-3,
-            }),
+            })),
             twisting: Some(twisting),
         }
     }
@@ -1291,16 +1245,16 @@ mod tests {
     fn slots_from_model_drop_wada() {
         let mut m = ContactModel::jkr(Detach::Force);
         m.damping = Damping::None;
-        m.sliding = Some(Sliding::Wada { modifier: 1.0 });
-        m.rolling = Some(Rolling::Sds {
+        m.sliding = Some(Sliding::Wada(WadaSliding { modifier: 1.0 }));
+        m.rolling = Some(Rolling::Sds(SdsRolling {
             stiffness: 1.0,
             damping: 0.0,
             friction: 0.1,
-        });
+        }));
         m.twisting = Some(Twisting::Marshall(MarshallTwisting));
         let s = LammpsSlots::from_model(&m);
         assert_eq!(s.sliding, None);
-        assert!(matches!(s.rolling, Some(Rolling::Sds { .. })));
+        assert!(matches!(s.rolling, Some(Rolling::Sds(SdsRolling { .. }))));
         assert_eq!(s.twisting, Some(Twisting::Marshall(MarshallTwisting)));
         assert!(!s.is_empty());
         m.rolling = None;

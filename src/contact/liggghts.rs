@@ -1,7 +1,9 @@
 //! LIGGGHTS-family tangential slots: `tangential history` and `rolling_friction epsd2` of
 //! LIGGGHTS-PUBLIC 3.8.0 `pair_style gran` (Debian 3.8.0+repack1-9+b2), as read in its source
 //! (`tangential_model_history.h`, `rolling_model_epsd2.h`) and measured against its binary
-//! (docs/liggghts-family/SPEC.md §4, §5.1). Written from that reading; SI units.
+//! (docs/liggghts-family/SPEC.md §4, §5.1). Written from that reading; SI units. The laws are
+//! modules of their slots (`sliding/history.rs`, `rolling/epsd2.rs`, `rolling/cdt.rs`); this is
+//! the family's pass ([`evaluate`]: sliding, then rolling, with k_t and `|F_n|` computed once).
 //!
 //! Per live contact and step (SPEC §1: LIGGGHTS evaluates normal, cohesion, tangential, rolling in
 //! that order; both springs use the *current* `k_t = 8G* sqrt(Rδ)` with R the reduced radius):
@@ -38,42 +40,37 @@
 
 use nalgebra::Vector3;
 
-use super::{ContactEnergy, ContactForces, ContactKinematics, ContactModel, Rolling, Sliding};
+use super::tangential::{SlotInput, TangentialFamily, LIGGGHTS};
+use super::{
+    ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Rolling, Sliding,
+};
 use crate::material::PairProperties;
 
-/// Run-constant LIGGGHTS-family slots.
+/// Run-constant LIGGGHTS-family slots (the laws of [`TangentialFamily::Liggghts`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LiggghtsSlots {
-    /// `tangential history`: friction coefficient μ.
-    pub sliding: Option<f64>,
-    /// `rolling_friction epsd2`: rolling friction coefficient μ_r.
-    pub rolling: Option<f64>,
-    /// `rolling_friction cdt`: rolling friction coefficient μ_r.
-    pub cdt: Option<f64>,
+    /// The sliding law (`tangential history`).
+    pub sliding: Option<Sliding>,
+    /// The rolling law (`rolling_friction epsd2` or `cdt`).
+    pub rolling: Option<Rolling>,
 }
 
 impl LiggghtsSlots {
     /// The LIGGGHTS-family slots of a contact model (other families become `None`).
     pub fn from_model(model: &ContactModel) -> Self {
         LiggghtsSlots {
-            sliding: match model.sliding {
-                Some(Sliding::History { friction }) => Some(friction),
-                _ => None,
-            },
-            rolling: match model.rolling {
-                Some(Rolling::Epsd2 { friction }) => Some(friction),
-                _ => None,
-            },
-            cdt: match model.rolling {
-                Some(Rolling::Cdt { friction }) => Some(friction),
-                _ => None,
-            },
+            sliding: model
+                .sliding
+                .filter(|s| s.family() == TangentialFamily::Liggghts),
+            rolling: model
+                .rolling
+                .filter(|r| r.family() == TangentialFamily::Liggghts),
         }
     }
 
     /// True when no LIGGGHTS-family slot is enabled.
     pub fn is_empty(&self) -> bool {
-        self.sliding.is_none() && self.rolling.is_none() && self.cdt.is_none()
+        self.sliding.is_none() && self.rolling.is_none()
     }
 }
 
@@ -90,21 +87,22 @@ fn previous_overlap(kin: &ContactKinematics) -> f64 {
     kin.radius_i + kin.radius_j - x_prev.norm()
 }
 
-/// The LIGGGHTS-family slots of one live contact: adds forces/torques, fills `energy`.
+/// The LIGGGHTS-family slots of one live contact: the sliding law, then the rolling law (each
+/// with its history, `Some` exactly when the law keeps one), with `|sidata.Fn|` and the current
+/// and previous `k_t` ([`SlotInput`]); adds forces/torques, fills `energy`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn evaluate(
     slots: &LiggghtsSlots,
-    props: &PairProperties,
+    shared: &PairParams,
     kin: &ContactKinematics,
     sliding_history: Option<&mut Vector3<f64>>,
     rolling_history: Option<&mut Vector3<f64>>,
     forces: &mut ContactForces,
     energy: &mut ContactEnergy,
 ) {
-    let n = kin.normal;
-    let dt = kin.dt;
-    let update = dt != 0.0;
+    let props = &shared.props;
+    let update = kin.dt != 0.0;
     let k_t = tangential_stiffness(props, kin.overlap);
     let f_n = kin.cap_normal_force.abs();
     // previous stiffness: only needed with a non-zero history
@@ -115,104 +113,31 @@ pub fn evaluate(
     } else {
         k_t
     };
-
-    if let (Some(mu), Some(xi)) = (slots.sliding, sliding_history) {
-        let c_i = kin.radius_i - 0.5 * kin.overlap;
-        let c_j = kin.radius_j - 0.5 * kin.overlap;
-        let v_rel = kin.rel_velocity;
-        let v_t = v_rel - v_rel.dot(&n) * n;
-        let v_tr = v_t - (c_i * kin.omega_i + c_j * kin.omega_j).cross(&n);
-        let xi0 = *xi;
-        let mut s = xi0;
-        if update {
-            s += v_tr * dt;
-            s -= s.dot(&n) * n;
-        }
-        let shrmag = s.norm();
-        let mut f_t = -k_t * s;
-        let f_shear = k_t * shrmag;
-        let f_fric = mu * f_n;
-        if f_shear > f_fric {
-            if shrmag != 0.0 {
-                f_t *= f_fric / f_shear;
-                if update {
-                    s = -f_t / k_t;
-                }
-            } else {
-                f_t = Vector3::zeros();
-            }
-        }
-        forces.force_i += f_t;
-        let nxf = n.cross(&f_t);
-        forces.torque_i -= c_i * nxf;
-        forces.torque_j -= c_j * nxf;
-        if update {
-            *xi = s;
-            // trapezoid balance of the spring over the step (module doc)
-            let xi1 = xi0 + v_tr * dt;
-            energy.stiffness_change += 0.5 * (k_prev - k_t) * xi0.dot(&xi1);
-            energy.sliding += 0.5 * k_t * (xi0 + s).dot(&(xi1 - s));
-        }
-        energy.stored += 0.5 * k_t * xi.norm_squared();
+    let input = SlotInput {
+        critical_normal_force: f_n,
+        previous_contact_radius: kin.contact_radius,
+        tangential_stiffness: k_t,
+        previous_tangential_stiffness: k_prev,
+    };
+    if let Some(s) = slots.sliding {
+        s.evaluate_in::<LIGGGHTS>(shared, kin, &input, sliding_history, forces, energy);
     }
-
-    if let (Some(mu_r), Some(m)) = (slots.rolling, rolling_history) {
-        let r = props.reduced_radius;
-        let w = kin.omega_i - kin.omega_j;
-        let w_t = w - w.dot(&n) * n;
-        let k_r = k_t * r * r;
-        let m0 = *m;
-        let mut torque = m0 + w_t * (dt * k_r);
-        let mag = torque.norm();
-        let m_trial = torque;
-        let m_max = f_n * r * mu_r;
-        if mag > m_max {
-            torque *= m_max / mag;
-        }
-        forces.torque_i -= torque;
-        forces.torque_j += torque;
-        if update {
-            *m = torque;
-            // trapezoid balance: the couple's work ½(M₀ + M)·ω_rel dt (full ω_rel: the twist
-            // part, which the spring never sees, is a loss) minus the change of |M|²/(2k_r)
-            let sum = m0 + torque;
-            energy.rolling +=
-                sum.dot(&(m_trial - torque)) / (2.0 * k_r) + 0.5 * sum.dot(&n) * w.dot(&n) * dt;
-            if m0 != Vector3::zeros() {
-                let k_r_prev = k_prev * r * r;
-                energy.stiffness_change += 0.5 * m0.norm_squared() * (1.0 / k_r_prev - 1.0 / k_r);
-            }
-        }
-        energy.stored += if k_r > 0.0 {
-            m.norm_squared() / (2.0 * k_r)
-        } else {
-            0.0
-        };
-    }
-
-    if let Some(mu_r) = slots.cdt {
-        // cdt (rolling_model_cdt.h:135-166): M = μ_r k_n δ R ω_rel/|ω_rel|, normal part removed
-        // afterwards; k_n δ the Hertz elastic force (4/3)E* sqrt(Rδ) δ; zero for ω_rel = 0
-        let w = kin.omega_i - kin.omega_j;
-        let wmag = w.norm();
-        if wmag > 0.0 {
-            let r = props.reduced_radius;
-            let k_n = 4.0 / 3.0 * props.effective_modulus * (r * kin.overlap).sqrt();
-            let mut torque = w * (mu_r * k_n * kin.overlap * r / wmag);
-            torque -= torque.dot(&n) * n;
-            forces.torque_i -= torque;
-            forces.torque_j += torque;
-            // all dissipated: the couple's power −M·ω_rel
-            energy.rolling += torque.dot(&w) * dt;
-        }
+    if let Some(r) = slots.rolling {
+        r.evaluate_in::<LIGGGHTS>(shared, kin, &input, rolling_history, forces, energy);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::{CdtRolling, Detach, Epsd2Rolling, HistorySliding};
     use crate::material::Material;
     use nalgebra::Matrix3;
+
+    /// The shared constants of pair properties `p` (the LIGGGHTS laws read `props` only).
+    fn shared(p: &PairProperties) -> PairParams {
+        PairParams::new(*p, 0.17, &ContactModel::jkr(Detach::Force))
+    }
 
     fn props() -> PairProperties {
         let mut m = Material::SILICA;
@@ -264,9 +189,8 @@ mod tests {
         let k_t = 8.0 * g_star * (0.3e-6f64 * delta).sqrt();
         assert!((k_t / 873.670 - 1.0).abs() < 1e-6, "k_t = {k_t}");
         let slots = LiggghtsSlots {
-            sliding: Some(0.5),
+            sliding: Some(Sliding::History(HistorySliding { friction: 0.5 })),
             rolling: None,
-            cdt: None,
         };
         let f_n = 6.42095e-7;
         let mut xi = Vector3::zeros();
@@ -283,7 +207,15 @@ mod tests {
         for step in 1..=20 {
             f = ContactForces::default();
             en = ContactEnergy::default();
-            evaluate(&slots, &p, &k, Some(&mut xi), None, &mut f, &mut en);
+            evaluate(
+                &slots,
+                &shared(&p),
+                &k,
+                Some(&mut xi),
+                None,
+                &mut f,
+                &mut en,
+            );
             let want = -k_t * v * dt * step as f64;
             assert!(
                 (f.force_i.y / want - 1.0).abs() < 1e-12,
@@ -299,7 +231,15 @@ mod tests {
         for _ in 0..100_000 {
             f = ContactForces::default();
             en = ContactEnergy::default();
-            evaluate(&slots, &p, &k, Some(&mut xi), None, &mut f, &mut en);
+            evaluate(
+                &slots,
+                &shared(&p),
+                &k,
+                Some(&mut xi),
+                None,
+                &mut f,
+                &mut en,
+            );
         }
         assert!((f.force_i.norm() / (0.5 * f_n) - 1.0).abs() < 1e-14);
         assert!((k_t * xi.norm() / (0.5 * f_n) - 1.0).abs() < 1e-14);
@@ -327,8 +267,7 @@ mod tests {
         assert!((k_r / 7.86303e-11 - 1.0).abs() < 1e-5, "k_r = {k_r}");
         let slots = LiggghtsSlots {
             sliding: None,
-            rolling: Some(0.1),
-            cdt: None,
+            rolling: Some(Rolling::Epsd2(Epsd2Rolling { friction: 0.1 })),
         };
         let f_n = 6.42095e-7;
         let k = kin(
@@ -345,7 +284,7 @@ mod tests {
             f = ContactForces::default();
             evaluate(
                 &slots,
-                &p,
+                &shared(&p),
                 &k,
                 None,
                 Some(&mut m),
@@ -360,7 +299,7 @@ mod tests {
         for _ in 0..30_000 {
             evaluate(
                 &slots,
-                &p,
+                &shared(&p),
                 &k,
                 None,
                 Some(&mut m),
@@ -383,7 +322,7 @@ mod tests {
         let mut f2 = ContactForces::default();
         evaluate(
             &slots,
-            &p,
+            &shared(&p),
             &k2,
             None,
             Some(&mut m2),
@@ -398,9 +337,8 @@ mod tests {
     fn setup_call_keeps_history() {
         let p = props();
         let slots = LiggghtsSlots {
-            sliding: Some(0.5),
-            rolling: Some(0.1),
-            cdt: None,
+            sliding: Some(Sliding::History(HistorySliding { friction: 0.5 })),
+            rolling: Some(Rolling::Epsd2(Epsd2Rolling { friction: 0.1 })),
         };
         let mut xi = Vector3::new(0.0, 1e-10, 0.0);
         let mut m = Vector3::new(0.0, 0.0, 1e-15);
@@ -414,7 +352,7 @@ mod tests {
         );
         evaluate(
             &slots,
-            &p,
+            &shared(&p),
             &k,
             Some(&mut xi),
             Some(&mut m),
@@ -434,8 +372,7 @@ mod tests {
         let (delta, dt, w) = (1e-9, 1e-12, 1e4);
         let slots = LiggghtsSlots {
             sliding: None,
-            rolling: None,
-            cdt: Some(0.1),
+            rolling: Some(Rolling::Cdt(CdtRolling { friction: 0.1 })),
         };
         let e_star = 54e9 / (2.0 * (1.0 - 0.17f64 * 0.17));
         let r_red: f64 = 0.3e-6;
@@ -446,7 +383,7 @@ mod tests {
         let k = kin(&p, delta, Vector3::zeros(), axis * w, 1.0, dt);
         let mut f = ContactForces::default();
         let mut en = ContactEnergy::default();
-        evaluate(&slots, &p, &k, None, None, &mut f, &mut en);
+        evaluate(&slots, &shared(&p), &k, None, None, &mut f, &mut en);
         let want = Vector3::new(0.0, 0.0, 0.8 * full);
         assert!(
             (-f.torque_i - want).norm() < 1e-12 * full,
@@ -459,7 +396,7 @@ mod tests {
         let mut f0 = ContactForces::default();
         evaluate(
             &slots,
-            &p,
+            &shared(&p),
             &k0,
             None,
             None,

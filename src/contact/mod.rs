@@ -1,13 +1,13 @@
 //! Contact model: one slot per effect (normal, damping, sliding, rolling, twisting).
 //!
 //! A slot left empty is not computed and holds no history. The spec ([`ContactModel`]) is
-//! resolved once per run over the particle types ([`ResolvedModel`]) and validated. The normal,
-//! damping and twisting slots are one trait each ([`NormalModel`], [`DampingModel`],
-//! [`TwistingModel`]: one module per law, registered in [`normal`], [`damping`] and
-//! [`twisting`]); the force kernel is monomorphised per law. The sliding and rolling slots are
-//! run-constant enums evaluated by their families ([`wada`], [`lammps_tangential`],
-//! [`liggghts`]). There is no dynamic dispatch per contact. This module imports nothing from
-//! the engine.
+//! resolved once per run over the particle types ([`ResolvedModel`]) and validated. Every slot
+//! is one trait ([`NormalModel`], [`DampingModel`], [`SlidingModel`], [`RollingModel`],
+//! [`TwistingModel`]): one module per law, registered in [`normal`], [`damping`], [`sliding`],
+//! [`rolling`] and [`twisting`]. The force kernel is monomorphised per normal, damping and
+//! twisting law; the sliding and rolling laws are evaluated by their families' passes ([`wada`],
+//! [`lammps_tangential`], [`liggghts`]; [`tangential`]), compiled per slot group. There is no
+//! dynamic dispatch per contact. This module imports nothing from the engine.
 
 pub mod damping;
 pub mod history;
@@ -17,7 +17,10 @@ pub mod lammps_tangential;
 pub mod liggghts;
 pub mod normal;
 pub mod resolved;
+pub mod rolling;
+pub mod sliding;
 pub mod spec;
+pub mod tangential;
 pub mod thornton_ning;
 pub mod twisting;
 pub mod wada;
@@ -33,6 +36,9 @@ pub use jkr::{Detach, Jkr, JkrNormal};
 pub use normal::hertz::{self, Hertz, HertzNormal};
 pub use normal::{Normal, NormalModel, NormalPairs, NormalResult, NormalState};
 pub use resolved::{ParticleType, ResolvedModel};
+pub use rolling::{CdtRolling, Epsd2Rolling, Rolling, RollingModel, SdsRolling, WadaRolling};
+pub use sliding::{HistorySliding, MindlinSliding, Sliding, SlidingModel, WadaSliding};
+pub use tangential::{PointerSpring, SlotInput, TangentialFamily, TangentialLaw};
 pub use thornton_ning::{ThorntonNing, TnNormal, TnState, TnVariant, YieldLimit};
 pub use twisting::{
     MarshallTwisting, NoTwisting, SdsTwisting, TwistShear, Twisting, TwistingModel, TwistingPairs,
@@ -40,64 +46,6 @@ pub use twisting::{
 };
 
 use crate::material::{Material, PairProperties};
-
-/// Sliding slot.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Sliding {
-    /// Wada et al. (2007) contact pointers, `k_s = m_s 8 G* a0`, `ζ_crit = (2−ν)a0/(16π)`.
-    Wada {
-        /// Stiffness modifier m_s (Seizinger et al. 2012).
-        modifier: f64,
-    },
-    /// LAMMPS `tangential mindlin` (29 Sep 2021).
-    Mindlin {
-        /// Tangential stiffness k_t (Pa); `None` = LAMMPS NULL = 8G*.
-        stiffness: Option<f64>,
-        /// x_γ,t: tangential damping as a multiple of the normal damping coefficient.
-        damping_ratio: f64,
-        /// Static friction coefficient μ_s.
-        friction: f64,
-    },
-    /// LIGGGHTS `tangential history` (3.8.0): Coulomb-capped spring `k_t = 8G* sqrt(Rδ)`,
-    /// cap μ|F_n| (docs/liggghts-family/SPEC.md §4; [`liggghts`]).
-    History {
-        /// Friction coefficient μ (`coefficientFriction`).
-        friction: f64,
-    },
-}
-
-/// Rolling slot.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Rolling {
-    /// Wada pointers, `k_r = m_r 4F_c/R`, ξ_crit from the material.
-    Wada {
-        /// Stiffness modifier m_r.
-        modifier: f64,
-    },
-    /// LAMMPS `rolling sds`.
-    Sds {
-        /// k_roll (N/m).
-        stiffness: f64,
-        /// γ_roll (N s/m).
-        damping: f64,
-        /// μ_roll (dimensionless).
-        friction: f64,
-    },
-    /// LIGGGHTS `rolling_friction epsd2` (3.8.0): torque spring `k_r = k_t R²`, cap μ_r|F_n|R
-    /// (docs/liggghts-family/SPEC.md §5.1; [`liggghts`]).
-    Epsd2 {
-        /// Rolling friction coefficient μ_r (`coefficientRollingFriction`, dimensionless).
-        friction: f64,
-    },
-    /// LIGGGHTS `rolling_friction cdt` (3.8.0): constant directional torque
-    /// `μ_r k_n δ R ω̂_rel` without its normal part (SPEC §5.2; [`liggghts`]); Hertz normal only.
-    Cdt {
-        /// Rolling friction coefficient μ_r (`coefficientRollingFriction`, dimensionless).
-        friction: f64,
-    },
-}
 
 /// The contact model of a run: one slot per effect.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -123,19 +71,13 @@ impl ContactModel {
 
     /// Which per-contact history arrays this model needs.
     pub fn history_layout(&self) -> HistoryLayout {
-        let wada_s = matches!(self.sliding, Some(Sliding::Wada { .. }));
-        let wada_r = matches!(self.rolling, Some(Rolling::Wada { .. }));
+        let wada = |f: TangentialFamily| f == TangentialFamily::Wada;
         HistoryLayout {
-            pointers: wada_s || wada_r,
+            pointers: self.sliding.is_some_and(|s| wada(s.family()))
+                || self.rolling.is_some_and(|r| wada(r.family())),
             twist: self.twisting.is_some(),
-            sliding: matches!(
-                self.sliding,
-                Some(Sliding::Mindlin { .. } | Sliding::History { .. })
-            ),
-            rolling: matches!(
-                self.rolling,
-                Some(Rolling::Sds { .. } | Rolling::Epsd2 { .. })
-            ),
+            sliding: self.sliding.is_some_and(|s| s.has_history()),
+            rolling: self.rolling.is_some_and(|r| r.has_history()),
             normal: self.normal.has_state(),
         }
     }
@@ -151,57 +93,19 @@ impl ContactModel {
             t.validate(self).map_err(|m| ("twisting", m))?;
         }
         self.normal.validate(self)?;
+        if let Some(s) = self.sliding {
+            s.validate_with(self).map_err(|m| ("sliding", m))?;
+        }
+        if let Some(r) = self.rolling {
+            r.validate_with(self).map_err(|m| ("rolling", m))?;
+        }
         self.validate_liggghts_family()?;
         self.damping.validate().map_err(|m| ("damping", m))?;
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        match self.sliding {
-            Some(Sliding::Wada { modifier }) if !pos(modifier) => {
-                return Err(("sliding", format!("modifier = {modifier} must be > 0")))
-            }
-            Some(Sliding::Mindlin {
-                stiffness,
-                damping_ratio,
-                friction,
-            }) => {
-                if let Some(k) = stiffness {
-                    if !pos(k) {
-                        return Err(("sliding", format!("stiffness = {k} must be > 0 Pa")));
-                    }
-                }
-                if !nonneg(damping_ratio) {
-                    return Err((
-                        "sliding",
-                        format!("damping_ratio = {damping_ratio} must be >= 0"),
-                    ));
-                }
-                if !nonneg(friction) {
-                    return Err(("sliding", format!("friction = {friction} must be >= 0")));
-                }
-            }
-            Some(Sliding::History { friction }) if !nonneg(friction) => {
-                return Err(("sliding", format!("friction = {friction} must be >= 0")));
-            }
-            _ => {}
+        if let Some(s) = self.sliding {
+            s.validate().map_err(|m| ("sliding", m))?;
         }
-        match self.rolling {
-            Some(Rolling::Wada { modifier }) if !pos(modifier) => {
-                return Err(("rolling", format!("modifier = {modifier} must be > 0")))
-            }
-            Some(Rolling::Epsd2 { friction } | Rolling::Cdt { friction }) if !nonneg(friction) => {
-                return Err(("rolling", format!("friction = {friction} must be >= 0")));
-            }
-            Some(Rolling::Sds {
-                stiffness,
-                damping,
-                friction,
-            }) if !(pos(stiffness) && nonneg(damping) && nonneg(friction)) => {
-                return Err((
-                    "rolling",
-                    "stiffness must be > 0 N/m, damping >= 0 N s/m, friction >= 0".into(),
-                ))
-            }
-            _ => {}
+        if let Some(r) = self.rolling {
+            r.validate().map_err(|m| ("rolling", m))?;
         }
         Ok(())
     }
@@ -212,46 +116,35 @@ impl ContactModel {
     /// families' sliding/rolling slots nor a twisting slot, and on the normal laws whose
     /// `sidata.Fn` they were specified with (hertz, thornton_ning).
     fn validate_liggghts_family(&self) -> Result<(), (&'static str, String)> {
-        let lig_s = matches!(self.sliding, Some(Sliding::History { .. }));
-        let lig_r = matches!(
-            self.rolling,
-            Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. })
-        );
-        if !(lig_s || lig_r) {
-            return Ok(());
-        }
-        let (slot, name) = if lig_s {
-            ("sliding", "sliding `history`")
-        } else if matches!(self.rolling, Some(Rolling::Cdt { .. })) {
-            ("rolling", "rolling `cdt`")
-        } else {
-            ("rolling", "rolling `epsd2`")
+        let lig = TangentialFamily::Liggghts;
+        let lig_s = self.sliding.filter(|s| s.family() == lig);
+        let lig_r = self.rolling.filter(|r| r.family() == lig);
+        let (slot, name) = match (lig_s, lig_r) {
+            (None, None) => return Ok(()),
+            (Some(s), _) => ("sliding", format!("sliding `{}`", s.kind())),
+            (None, Some(r)) => ("rolling", format!("rolling `{}`", r.kind())),
         };
-        if matches!(self.rolling, Some(Rolling::Cdt { .. }))
-            && !matches!(self.normal, Normal::Hertz(_))
-        {
-            return Err((
-                "rolling",
-                "rolling `cdt` needs normal = `hertz`: its torque is mu_r k_n delta R with Hertz's k_n (LIGGGHTS' thornton_ning sets no k_n: zero torque)".into(),
-            ));
-        }
         if matches!(self.normal, Normal::Jkr(_)) {
             return Err((
                 slot,
                 format!("{name} (LIGGGHTS family) needs normal = `hertz` or `thornton_ning` (its cap uses their force)"),
             ));
         }
-        if self.sliding.is_some() && !lig_s {
+        if self.sliding.is_some() && lig_s.is_none() {
             return Err((
                 "sliding",
-                format!("{name} (LIGGGHTS family) combines only with sliding `history` or none"),
+                format!(
+                    "{name} (LIGGGHTS family) combines only with sliding {}",
+                    Sliding::kinds_of(lig)
+                ),
             ));
         }
-        if self.rolling.is_some() && !lig_r {
+        if self.rolling.is_some() && lig_r.is_none() {
             return Err((
                 "rolling",
                 format!(
-                    "{name} (LIGGGHTS family) combines only with rolling `epsd2`, `cdt` or none"
+                    "{name} (LIGGGHTS family) combines only with rolling {}",
+                    Rolling::kinds_of(lig)
                 ),
             ));
         }
@@ -305,14 +198,18 @@ impl PairParams {
             props.effective_modulus,
         );
         let a0 = jkr.equilibrium_radius;
-        let m_r = match model.rolling {
-            Some(Rolling::Wada { modifier }) => modifier,
-            _ => 1.0,
-        };
-        let m_s = match model.sliding {
-            Some(Sliding::Wada { modifier }) => modifier,
-            _ => 1.0,
-        };
+        // the pointer springs of the model's Wada-family laws, else of the Wada laws with
+        // modifier 1 (reported by `theory`)
+        let rolling = model
+            .rolling
+            .and_then(|r| r.pointer_spring(&props, &jkr, poisson_mean))
+            .or(WadaRolling { modifier: 1.0 }.pointer_spring(&props, &jkr, poisson_mean))
+            .expect("a Wada-family law has a pointer spring");
+        let sliding = model
+            .sliding
+            .and_then(|s| s.pointer_spring(&props, &jkr, poisson_mean))
+            .or(WadaSliding { modifier: 1.0 }.pointer_spring(&props, &jkr, poisson_mean))
+            .expect("a Wada-family law has a pointer spring");
         let (m_t, shear) = match model.twisting {
             Some(Twisting::Wada(WadaTwisting { modifier, shear })) => (modifier, shear),
             _ => (1.0, TwistShear::Reduced),
@@ -324,11 +221,11 @@ impl PairParams {
         };
         let pi = std::f64::consts::PI;
         let wada = WadaConstants {
-            rolling_stiffness: m_r * 4.0 * jkr.pull_off_force / props.reduced_radius,
-            sliding_stiffness: m_s * 8.0 * props.effective_shear_modulus * a0,
+            rolling_stiffness: rolling.stiffness,
+            sliding_stiffness: sliding.stiffness,
             twisting_stiffness: m_t * 16.0 / 3.0 * g_t * a0 * a0 * a0,
-            rolling_critical: props.critical_rolling,
-            sliding_critical: (2.0 - poisson_mean) * a0 / (16.0 * pi),
+            rolling_critical: rolling.critical,
+            sliding_critical: sliding.critical,
             twisting_critical: 1.0 / (16.0 * pi),
         };
         let thornton_ning = match model.normal {

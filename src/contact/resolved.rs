@@ -7,7 +7,7 @@
 use super::damping::DampingPairs;
 use super::normal::{NormalModel, NormalPairs, NormalVisitor};
 use super::twisting::{Twisting, TwistingPairs};
-use super::{ContactModel, HistoryLayout, PairParams, Rolling, Sliding};
+use super::{ContactModel, HistoryLayout, PairParams};
 use crate::material::{Material, PairProperties};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -37,9 +37,10 @@ pub struct Periods {
     /// Normal oscillation, `2π sqrt(m*/k_n)`, k_n the normal law's reference stiffness
     /// (JKR: (6/5)E*a0 at the equilibrium).
     pub normal: f64,
-    /// Sliding, `2π sqrt(m/(7k_s))` (Wada k_s with its modifier, or mindlin 8G*a_ref).
+    /// Sliding, `2π sqrt(m/(7k_s))`, k_s the sliding law's reference stiffness
+    /// ([`super::TangentialLaw::reference_stiffness`]: Wada k_s with its modifier, mindlin k_t a_ref).
     pub sliding: Option<f64>,
-    /// Rolling (counter-rotation of the pair), `2π sqrt(I/(2 k_r R²))`.
+    /// Rolling (counter-rotation of the pair), `2π sqrt(I/(2 k_r R²))`, k_r the rolling law's.
     pub rolling: Option<f64>,
     /// Twisting (counter-rotation about n_c), `2π sqrt(I/(2 k_t))`.
     pub twisting: Option<f64>,
@@ -337,32 +338,16 @@ impl ResolvedModel {
         let k_n = self.normal_query(k, NormalQuery::ReferenceStiffness);
         let a_ref = self.reference_radius(k);
         let two_pi = 2.0 * PI;
-        let sliding = model.sliding.map(|s| {
-            let k_s = match s {
-                Sliding::Wada { .. } => p.wada.sliding_stiffness,
-                Sliding::Mindlin { stiffness, .. } => {
-                    stiffness.unwrap_or(8.0 * p.props.effective_shear_modulus) * a_ref
-                }
-                // LIGGGHTS k_t = 8G* sqrt(Rδ) at the reference radius
-                Sliding::History { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
-            };
-            two_pi * (mass / (7.0 * k_s)).sqrt()
-        });
+        let sliding = model
+            .sliding
+            .and_then(|s| s.reference_stiffness(p, a_ref))
+            .map(|k_s| two_pi * (mass / (7.0 * k_s)).sqrt());
         let r = p.props.reduced_radius;
-        // (cdt has no spring: no rolling period)
+        // (a law without a spring, cdt, has no rolling period)
         let rolling = model
             .rolling
-            .filter(|ro| !matches!(ro, Rolling::Cdt { .. }))
-            .map(|ro| {
-                let k_r = match ro {
-                    Rolling::Wada { .. } => p.wada.rolling_stiffness,
-                    Rolling::Sds { stiffness, .. } => stiffness,
-                    // epsd2: torque stiffness k_t R², i.e. k_t in the k_r R² form used here
-                    Rolling::Epsd2 { .. } => 8.0 * p.props.effective_shear_modulus * a_ref,
-                    Rolling::Cdt { .. } => unreachable!("filtered above"),
-                };
-                two_pi * (inertia / (2.0 * k_r * r * r)).sqrt()
-            });
+            .and_then(|ro| ro.reference_stiffness(p, a_ref))
+            .map(|k_r| two_pi * (inertia / (2.0 * k_r * r * r)).sqrt());
         let twisting = self
             .twisting
             .reference(k, p, a_ref, model)
@@ -396,14 +381,18 @@ impl ResolvedModel {
         let c_n = self.damping.coefficient(k, a_max);
         let omega = |t: f64| 2.0 * PI / t;
         let r = p.props.reduced_radius;
-        let sliding = match (model.sliding, per.sliding) {
-            (Some(Sliding::Mindlin { damping_ratio, .. }), Some(t)) => {
-                damping_ratio * c_n / (2.0 * (mass / 7.0) * omega(t))
-            }
+        let sliding = match (
+            model.sliding.map(|s| s.reference_damping(p, c_n)),
+            per.sliding,
+        ) {
+            (Some(c), Some(t)) if c != 0.0 => c / (2.0 * (mass / 7.0) * omega(t)),
             _ => 0.0,
         };
-        let rolling = match (model.rolling, per.rolling) {
-            (Some(Rolling::Sds { damping, .. }), Some(t)) => damping * r * r / (inertia * omega(t)),
+        let rolling = match (
+            model.rolling.map(|ro| ro.reference_damping(p, c_n)),
+            per.rolling,
+        ) {
+            (Some(gamma), Some(t)) if gamma != 0.0 => gamma * r * r / (inertia * omega(t)),
             _ => 0.0,
         };
         let twisting = match (

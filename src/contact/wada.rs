@@ -205,7 +205,7 @@ mod tests {
     use crate::contact::twisting::{TwistInput, TwistingModel, WadaTwisting};
     use crate::contact::{
         ContactModel, Damping, Detach, JkrNormal, Normal, PairParams, Rolling, Sliding, TwistShear,
-        Twisting,
+        Twisting, WadaRolling, WadaSliding,
     };
     use crate::material::{Material, PairProperties};
     use nalgebra::UnitQuaternion;
@@ -238,8 +238,8 @@ mod tests {
                 detach: Detach::Displacement,
             }),
             damping: Damping::None,
-            sliding: Some(Sliding::Wada { modifier: m_s }),
-            rolling: Some(Rolling::Wada { modifier: m_r }),
+            sliding: Some(Sliding::Wada(WadaSliding { modifier: m_s })),
+            rolling: Some(Rolling::Wada(WadaRolling { modifier: m_r })),
             twisting: Some(Twisting::Wada(WadaTwisting {
                 modifier: m_t,
                 shear: TwistShear::Reduced,

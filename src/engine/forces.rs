@@ -21,8 +21,7 @@ use crate::contact::twisting::{
 };
 use crate::contact::wada::{self, WadaSlots};
 use crate::contact::{
-    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, PairParams, Rolling,
-    Sliding,
+    lammps_tangential, ContactEnergy, ContactForces, ContactKinematics, PairParams,
 };
 use crate::engine::backend::Backend;
 use crate::engine::contact_list::ContactList;
@@ -1041,11 +1040,13 @@ impl Pass<'_> {
             }
             TangentialKind::Planned => {
                 let w = &views.plan.wada;
-                let l = &views.plan.liggghts;
+                let (l, g) = (&views.plan.lammps, &views.plan.liggghts);
+                let s = l.sliding.or(g.sliding).is_some_and(|s| s.has_history());
+                let r = l.rolling.or(g.rolling).is_some_and(|r| r.has_history());
                 (!(w.sliding || w.rolling) || (full(hl[0]) && full(hl[1])))
                     && (!w.twisting || full(hl[2]))
-                    && (l.sliding.is_none() || full(hl[3]))
-                    && (l.rolling.is_none() || full(hl[4]))
+                    && (!s || full(hl[3]))
+                    && (!r || full(hl[4]))
             }
             TangentialKind::None => true,
         };
@@ -1590,8 +1591,10 @@ enum TangentialKind {
 impl TangentialKind {
     fn of(plan: &TangentialPlan, generic: bool) -> Self {
         let (w, l) = (&plan.wada, &plan.lammps);
-        let mindlin = matches!(l.sliding, Some(Sliding::Mindlin { .. }));
-        let sds = matches!(l.rolling, Some(Rolling::Sds { .. }));
+        // (the compiled LAMMPS kernels index the sliding and rolling arrays unchecked: a law
+        // without a history runs `Planned`)
+        let mindlin = l.sliding.is_some_and(|s| s.has_history());
+        let sds = l.rolling.is_some_and(|r| r.has_history());
         let lt = l
             .twisting
             .is_some_and(|t| t.family() == TwistFamily::Lammps);

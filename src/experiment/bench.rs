@@ -7,7 +7,7 @@
 use crate::aggregate;
 use crate::contact::{
     ContactModel, Damping, Detach, Rolling, Sliding, TwistShear, Twisting, ViscoelasticDamping,
-    WadaTwisting,
+    WadaRolling, WadaSliding, WadaTwisting,
 };
 use crate::engine::forces::KernelChoice;
 use crate::engine::pipeline::{EachStep, Stop};
@@ -94,9 +94,9 @@ pub fn effect_configs() -> Vec<(&'static str, ContactModel)> {
     let mut out = vec![("normal (jkr)", m)];
     m.damping = Damping::Viscoelastic(ViscoelasticDamping { eta });
     out.push(("+ damping", m));
-    m.sliding = Some(Sliding::Wada { modifier: 2.5 });
+    m.sliding = Some(Sliding::Wada(WadaSliding { modifier: 2.5 }));
     out.push(("+ sliding (wada)", m));
-    m.rolling = Some(Rolling::Wada { modifier: 8.0 });
+    m.rolling = Some(Rolling::Wada(WadaRolling { modifier: 8.0 }));
     out.push(("+ rolling (wada)", m));
     m.twisting = Some(Twisting::Wada(WadaTwisting {
         modifier: 1.0,

@@ -28,7 +28,8 @@ use super::deck::{self, num};
 use super::error::{HarnessError, Result};
 use super::units;
 use crate::contact::{
-    Detach, JkrNormal, MarshallTwisting, Normal, Rolling, SdsTwisting, Sliding, Twisting,
+    Detach, JkrNormal, MarshallTwisting, MindlinSliding, Normal, Rolling, SdsRolling, SdsTwisting,
+    Sliding, Twisting,
 };
 use crate::material::PairProperties;
 use crate::output::data_file::DataWriteOptions;
@@ -121,7 +122,7 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "no cohesion (kind = \"hertz\" alone)",
         ));
     }
-    if let Some(Sliding::History { .. }) = m.sliding {
+    if let Some(Sliding::History(_)) = m.sliding {
         return Err(unsupported(
             scene,
             "model.sliding",
@@ -129,7 +130,7 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "kind = \"mindlin\" or no sliding slot",
         ));
     }
-    if let Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. }) = m.rolling {
+    if let Some(Rolling::Epsd2(_) | Rolling::Cdt(_)) = m.rolling {
         return Err(unsupported(
             scene,
             "model.rolling",
@@ -137,7 +138,7 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "kind = \"sds\" or no rolling slot",
         ));
     }
-    if let Some(Sliding::Wada { .. }) = m.sliding {
+    if let Some(Sliding::Wada(_)) = m.sliding {
         return Err(unsupported(
             scene,
             "model.sliding",
@@ -145,13 +146,37 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             "kind = \"mindlin\" or no sliding slot",
         ));
     }
-    if let Some(Rolling::Wada { .. }) = m.rolling {
+    if let Some(Rolling::Wada(_)) = m.rolling {
         return Err(unsupported(
             scene,
             "model.rolling",
             "`wada` (contact pointers) has no LAMMPS equivalent",
             "kind = \"sds\" or no rolling slot",
         ));
+    }
+    // the sliding and rolling laws with a LAMMPS mapping (the `tangential` and `rolling` words
+    // of `write_lammps_deck`)
+    match m.sliding {
+        None | Some(Sliding::Mindlin(_)) => {}
+        Some(s) => {
+            return Err(unsupported(
+                scene,
+                "model.sliding",
+                format!("`{}` has no LAMMPS equivalent", s.kind()),
+                "kind = \"mindlin\" or no sliding slot",
+            ))
+        }
+    }
+    match m.rolling {
+        None | Some(Rolling::Sds(_)) => {}
+        Some(r) => {
+            return Err(unsupported(
+                scene,
+                "model.rolling",
+                format!("`{}` has no LAMMPS equivalent", r.kind()),
+                "kind = \"sds\" or no rolling slot",
+            ))
+        }
     }
     match m.twisting {
         // the twisting laws with a LAMMPS mapping (the `twisting` words of `write_lammps_deck`)
@@ -164,7 +189,7 @@ pub fn check_model(scene: &Scene) -> Result<()> {
             ))
         }
         Some(Twisting::Marshall(MarshallTwisting))
-            if !matches!(m.sliding, Some(Sliding::Mindlin { .. })) =>
+            if !matches!(m.sliding, Some(Sliding::Mindlin(_))) =>
         {
             return Err(unsupported(
                 scene,
@@ -272,9 +297,9 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
     );
     let _ = writeln!(w, "{}", damping_comment(scene));
     match scene.model.sliding {
-        Some(Sliding::Mindlin {
+        Some(Sliding::Mindlin(MindlinSliding {
             stiffness: None, ..
-        }) => {
+        })) => {
             let _ = writeln!(
                 w,
                 "# tangential mindlin NULL = 8G* = {} Pa (times the contact radius a)",
@@ -323,11 +348,11 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
                 ),
             };
             let tangential = match scene.model.sliding {
-                Some(Sliding::Mindlin {
+                Some(Sliding::Mindlin(MindlinSliding {
                     stiffness,
                     damping_ratio,
                     friction,
-                }) => format!(
+                })) => format!(
                     "tangential mindlin {} {} {}",
                     stiffness.map(num).unwrap_or_else(|| "NULL".into()),
                     num(damping_ratio),
@@ -341,11 +366,11 @@ pub fn write_lammps_deck(scene: &Scene, opts: &LammpsDeckOptions) -> Result<Lamm
                 j + 1,
                 form.keyword()
             );
-            if let Some(Rolling::Sds {
+            if let Some(Rolling::Sds(SdsRolling {
                 stiffness,
                 damping,
                 friction,
-            }) = scene.model.rolling
+            })) = scene.model.rolling
             {
                 let _ = write!(
                     line,

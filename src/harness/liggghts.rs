@@ -24,7 +24,10 @@ use super::error::{HarnessError, Result};
 use super::lammps::FINAL_DUMP_COLUMNS;
 use super::units;
 use crate::contact::hertz::CohesionKind;
-use crate::contact::{Damping, HertzNormal, Normal, Rolling, Sliding, TnNormal};
+use crate::contact::{
+    CdtRolling, Damping, Epsd2Rolling, HertzNormal, HistorySliding, Normal, Rolling, Sliding,
+    TnNormal,
+};
 use crate::engine::neighbor::NeighborList;
 use crate::material::PairProperties;
 use crate::output::data_file::DataWriteOptions;
@@ -94,23 +97,6 @@ fn unsupported(scene: &Scene, slot: &str, message: impl Into<String>, valid: &st
     }
 }
 
-fn sliding_kind(s: &Sliding) -> &'static str {
-    match s {
-        Sliding::Wada { .. } => "wada",
-        Sliding::Mindlin { .. } => "mindlin",
-        Sliding::History { .. } => "history",
-    }
-}
-
-fn rolling_kind(r: &Rolling) -> &'static str {
-    match r {
-        Rolling::Wada { .. } => "wada",
-        Rolling::Sds { .. } => "sds",
-        Rolling::Epsd2 { .. } => "epsd2",
-        Rolling::Cdt { .. } => "cdt",
-    }
-}
-
 /// Check that LIGGGHTS 3.8 can express the scene (with the given normal model); names the slot.
 pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result<()> {
     let m = &scene.model;
@@ -131,28 +117,28 @@ pub fn check_scene(scene: &Scene, tn: Option<&ThorntonNingDeckParams>) -> Result
         ));
     }
     match m.sliding {
-        None | Some(Sliding::History { .. }) => {}
+        None | Some(Sliding::History(_)) => {}
         Some(other) => {
             return Err(unsupported(
                 scene,
                 "model.sliding",
                 format!(
                     "`{}` has no LIGGGHTS 3.8 equivalent (no `tangential mindlin`, no contact pointers; the LAMMPS rescale-after-projection and a cap mu|F_ne + 2F_c| cannot be expressed)",
-                    sliding_kind(&other)
+                    other.kind()
                 ),
                 "kind = \"history\" or no sliding slot (use the LAMMPS deck for mindlin)",
             ))
         }
     }
     match m.rolling {
-        None | Some(Rolling::Epsd2 { .. } | Rolling::Cdt { .. }) => {}
+        None | Some(Rolling::Epsd2(_) | Rolling::Cdt(_)) => {}
         Some(other) => {
             return Err(unsupported(
                 scene,
                 "model.rolling",
                 format!(
                     "`{}` has no LIGGGHTS 3.8 equivalent (its rolling models are epsd/epsd2/epsd3/cdt: no xi_crit law, no user rolling stiffness)",
-                    rolling_kind(&other)
+                    other.kind()
                 ),
                 "kind = \"epsd2\" or \"cdt\", or no rolling slot",
             ))
@@ -363,7 +349,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         None => {
             let _ = writeln!(w, "# hertz without damping: coefficientRestitution = 1 gives beta = ln(e)/sqrt(ln(e)^2 + pi^2) = 0");
             match m.sliding {
-                Some(Sliding::History { friction }) => ("hertz", 1.0, friction),
+                Some(Sliding::History(HistorySliding { friction })) => ("hertz", 1.0, friction),
                 _ => {
                     let _ = writeln!(w, "# coefficientFriction = 0: no sliding slot in the scene (tangential no_history caps |Ft| at mu |Fn|)");
                     ("hertz", 1.0, 0.0)
@@ -371,7 +357,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
             }
         }
         Some(p) if m.sliding.is_some() => {
-            let Some(Sliding::History { friction }) = m.sliding else {
+            let Some(Sliding::History(HistorySliding { friction })) = m.sliding else {
                 unreachable!("checked by check_scene")
             };
             let _ = writeln!(
@@ -439,7 +425,7 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
     }
     let mut style = format!("gran model {model}");
     style += match m.sliding {
-        Some(Sliding::History { .. }) => " tangential history",
+        Some(Sliding::History(_)) => " tangential history",
         _ => " tangential no_history",
     };
     if let (None, Normal::Hertz(HertzNormal { cohesion: Some(c) })) = (tn, m.normal) {
@@ -459,12 +445,12 @@ pub fn write_liggghts_deck(scene: &Scene, opts: &LiggghtsDeckOptions) -> Result<
         };
     }
     let rolling = match m.rolling {
-        Some(Rolling::Epsd2 { friction }) => Some((
+        Some(Rolling::Epsd2(Epsd2Rolling { friction })) => Some((
             "epsd2",
             friction,
             "rolling torque spring k_t R^2 capped at mu_r |Fn| R (R reduced radius)",
         )),
-        Some(Rolling::Cdt { friction }) => Some((
+        Some(Rolling::Cdt(CdtRolling { friction })) => Some((
             "cdt",
             friction,
             "rolling torque mu_r k_n delta R along the relative spin (R reduced radius)",

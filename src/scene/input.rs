@@ -69,20 +69,6 @@ impl Ctx<'_> {
         }
     }
 
-    /// A required number in the valid range: missing or out of range is an error naming the
-    /// key and `valid`.
-    pub(crate) fn f64_req(
-        &self,
-        prefix: &str,
-        t: &Table,
-        key: &str,
-        ok: impl Fn(f64) -> bool,
-        valid: &str,
-    ) -> Result<f64> {
-        self.f64_in(prefix, t, key, ok, valid)?
-            .ok_or_else(|| self.value_err(&join(prefix, key), "missing", valid))
-    }
-
     pub(crate) fn str_opt<'t>(
         &self,
         prefix: &str,
@@ -181,7 +167,7 @@ pub(crate) fn join(prefix: &str, key: &str) -> String {
     }
 }
 
-pub(crate) use crate::contact::spec::{non_negative, positive};
+pub(crate) use crate::contact::spec::positive;
 
 /// Parse TOML text of an input file (scene, sweep spec, accuracy spec); the error names the file.
 pub(crate) fn parse_toml(text: &str, file: &Path) -> Result<Table> {

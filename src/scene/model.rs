@@ -1,7 +1,7 @@
 //! The `preset`, `material` and `[model]` sections: material constants and the contact model
 //! slots (normal, damping, sliding, rolling, twisting), validated against the material.
 
-use super::input::{join, non_negative, positive, Ctx};
+use super::input::{join, Ctx};
 use crate::contact::spec::SpecReader;
 use crate::contact::{ContactModel, Damping, Detach, Normal, Rolling, Sliding, Twisting};
 use crate::error::{Error, Result};
@@ -154,77 +154,17 @@ fn parse_model(
     }
     if let Some(t) = c.table("model", m, "sliding")? {
         let p = "model.sliding";
-        model.sliding = match c.kind(p, t, &["none", "wada", "mindlin", "history"])? {
-            "none" => {
-                c.known(p, t, &["kind"])?;
-                None
-            }
-            "wada" => {
-                c.known(p, t, &["kind", "modifier"])?;
-                Some(Sliding::Wada {
-                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
-                })
-            }
-            "history" => {
-                c.known(p, t, &["kind", "friction"])?;
-                let valid = ">= 0 (LIGGGHTS coefficientFriction mu)";
-                Some(Sliding::History {
-                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
-                })
-            }
-            _ => {
-                c.known(p, t, &["kind", "stiffness", "damping_ratio", "friction"])?;
-                Some(Sliding::Mindlin {
-                    stiffness: c.f64_in(p, t, "stiffness", positive, "> 0 Pa (omit for 8 G*)")?,
-                    damping_ratio: c
-                        .f64_in(p, t, "damping_ratio", non_negative, ">= 0")?
-                        .unwrap_or(0.0),
-                    friction: c.f64_req(p, t, "friction", non_negative, ">= 0 (mu_s)")?,
-                })
-            }
-        };
+        let kind = c.kind(p, t, Sliding::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.sliding = Sliding::parse(kind, &reader, material)
+            .expect("`kind` was checked against Sliding::KINDS")?;
     }
     if let Some(t) = c.table("model", m, "rolling")? {
         let p = "model.rolling";
-        model.rolling = match c.kind(p, t, &["none", "wada", "sds", "epsd2", "cdt"])? {
-            "none" => {
-                c.known(p, t, &["kind"])?;
-                None
-            }
-            "wada" => {
-                c.known(p, t, &["kind", "modifier"])?;
-                Some(Rolling::Wada {
-                    modifier: c.f64_in(p, t, "modifier", positive, "> 0")?.unwrap_or(1.0),
-                })
-            }
-            "epsd2" => {
-                c.known(p, t, &["kind", "friction"])?;
-                let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
-                Some(Rolling::Epsd2 {
-                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
-                })
-            }
-            "cdt" => {
-                c.known(p, t, &["kind", "friction"])?;
-                let valid = ">= 0 (LIGGGHTS coefficientRollingFriction mu_r, dimensionless)";
-                Some(Rolling::Cdt {
-                    friction: c.f64_req(p, t, "friction", non_negative, valid)?,
-                })
-            }
-            _ => {
-                c.known(p, t, &["kind", "stiffness", "damping", "friction"])?;
-                let req = |key: &str, valid: &str, ok: fn(f64) -> bool| -> Result<f64> {
-                    c.f64_req(p, t, key, ok, valid)
-                };
-                Some(Rolling::Sds {
-                    stiffness: req("stiffness", "> 0 N/m", positive)?,
-                    damping: c
-                        .f64_in(p, t, "damping", non_negative, ">= 0 N s/m")?
-                        .unwrap_or(0.0),
-                    friction: req("friction", ">= 0", non_negative)?,
-                })
-            }
-        };
+        let kind = c.kind(p, t, Rolling::KINDS)?;
+        let reader = TableReader { c, prefix: p, t };
+        model.rolling = Rolling::parse(kind, &reader, material)
+            .expect("`kind` was checked against Rolling::KINDS")?;
     }
     if let Some(t) = c.table("model", m, "twisting")? {
         let p = "model.twisting";

@@ -9,7 +9,8 @@ use super::super::lammps_tangential::{twist_spring, TwistCoefficients};
 use super::super::spec::SpecReader;
 use super::{TwistFamily, TwistInput, TwistingModel};
 use crate::contact::{
-    ContactEnergy, ContactForces, ContactKinematics, ContactModel, PairParams, Sliding,
+    ContactEnergy, ContactForces, ContactKinematics, ContactModel, MindlinSliding, PairParams,
+    Sliding,
 };
 use crate::material::{Material, PairProperties};
 use serde::Serialize;
@@ -29,7 +30,7 @@ impl TwistingModel for MarshallTwisting {
         Ok(MarshallTwisting)
     }
     fn validate(&self, model: &ContactModel) -> Result<(), String> {
-        if matches!(model.sliding, Some(Sliding::Mindlin { .. })) {
+        if matches!(model.sliding, Some(Sliding::Mindlin(_))) {
             Ok(())
         } else {
             Err("`marshall` takes its coefficients from the sliding slot and needs sliding = `mindlin`".into())
@@ -45,9 +46,9 @@ impl TwistingModel for MarshallTwisting {
         model: &ContactModel,
     ) -> f64 {
         let k_s = match model.sliding {
-            Some(Sliding::Mindlin {
+            Some(Sliding::Mindlin(MindlinSliding {
                 stiffness: Some(k), ..
-            }) => k * a_ref,
+            })) => k * a_ref,
             _ => 8.0 * shared.props.effective_shear_modulus * a_ref,
         };
         0.5 * k_s * a_ref * a_ref

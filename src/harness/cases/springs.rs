@@ -26,7 +26,7 @@
 //! (engine vs code, worst printed row), `closed_form`, `reproduce`.
 
 use super::{Case, Ctx, Run};
-use crate::contact::{MarshallTwisting, Rolling, Sliding, Twisting};
+use crate::contact::{MarshallTwisting, MindlinSliding, Rolling, SdsRolling, Sliding, Twisting};
 use crate::harness::compare::{rel_diff, Check};
 use crate::harness::deck;
 use crate::harness::error::{HarnessError, Result};
@@ -87,11 +87,11 @@ pub(super) fn validate(case: &Case) -> Result<()> {
         }
         let md = &sc.model;
         let slot_ok = match m.mode {
-            Mode::Slide => matches!(md.sliding, Some(Sliding::Mindlin { .. })),
-            Mode::Roll => matches!(md.rolling, Some(Rolling::Sds { .. })),
+            Mode::Slide => matches!(md.sliding, Some(Sliding::Mindlin(_))),
+            Mode::Roll => matches!(md.rolling, Some(Rolling::Sds(_))),
             Mode::Twist => {
                 matches!(md.twisting, Some(Twisting::Marshall(MarshallTwisting)))
-                    && matches!(md.sliding, Some(Sliding::Mindlin { .. }))
+                    && matches!(md.sliding, Some(Sliding::Mindlin(_)))
             }
         };
         if !slot_ok {
@@ -202,11 +202,11 @@ fn closed_form(scene: &Scene, mode: Mode, step: u64) -> (f64, f64) {
     let f_ne = p.jkr.force(overlap);
     let load = (f_ne + 2.0 * fc).abs();
     let (k_t, mu_s) = match scene.model.sliding {
-        Some(Sliding::Mindlin {
+        Some(Sliding::Mindlin(MindlinSliding {
             stiffness,
             friction,
             ..
-        }) => (
+        })) => (
             stiffness.unwrap_or(8.0 * p.props.effective_shear_modulus) * a,
             friction,
         ),
@@ -216,11 +216,11 @@ fn closed_form(scene: &Scene, mode: Mode, step: u64) -> (f64, f64) {
     match mode {
         Mode::Slide => (k_t * (b2.velocity - b1.velocity).norm() * t, mu_s * load),
         Mode::Roll => match scene.model.rolling {
-            Some(Rolling::Sds {
+            Some(Rolling::Sds(SdsRolling {
                 stiffness,
                 friction,
                 ..
-            }) => {
+            })) => {
                 let r = p.props.reduced_radius;
                 (stiffness * r * r * w_rel * t, r * friction * load)
             }
