@@ -1,6 +1,7 @@
 //! Per-contact kernel pieces shared by the force pass: the history views of a contact and the
 //! dispatch to the tangential slots. Branches only on run-constant values. (The normal, damping
-//! and twisting slots are traits, called by the force pass monomorphised per law.)
+//! and twisting slots are traits, called by the force pass monomorphised per law; the sliding
+//! and rolling laws are called by their families' passes, `match`ed on the run-constant slot.)
 
 use super::lammps_tangential::{self, LammpsSlots};
 use super::liggghts::{self, LiggghtsSlots};

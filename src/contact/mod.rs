@@ -203,13 +203,11 @@ impl PairParams {
         let rolling = model
             .rolling
             .and_then(|r| r.pointer_spring(&props, &jkr, poisson_mean))
-            .or(WadaRolling { modifier: 1.0 }.pointer_spring(&props, &jkr, poisson_mean))
-            .expect("a Wada-family law has a pointer spring");
+            .unwrap_or_else(|| WadaRolling { modifier: 1.0 }.spring(&props, &jkr));
         let sliding = model
             .sliding
             .and_then(|s| s.pointer_spring(&props, &jkr, poisson_mean))
-            .or(WadaSliding { modifier: 1.0 }.pointer_spring(&props, &jkr, poisson_mean))
-            .expect("a Wada-family law has a pointer spring");
+            .unwrap_or_else(|| WadaSliding { modifier: 1.0 }.spring(&props, &jkr, poisson_mean));
         let (m_t, shear) = match model.twisting {
             Some(Twisting::Wada(WadaTwisting { modifier, shear })) => (modifier, shear),
             _ => (1.0, TwistShear::Reduced),

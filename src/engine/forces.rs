@@ -1584,7 +1584,8 @@ enum TangentialKind {
     Planned,
     /// Wada: sliding, + rolling, + twisting (1, 2, 3 slots).
     Wada(u8),
-    /// LAMMPS family: mindlin, + sds rolling, + twisting (1, 2, 3 slots).
+    /// LAMMPS family: a sliding law with a history (mindlin), + a rolling law with a history
+    /// (sds), + twisting (1, 2, 3 slots).
     Lammps(u8),
 }
 

@@ -17,6 +17,17 @@ pub struct WadaRolling {
     pub modifier: f64,
 }
 
+impl WadaRolling {
+    /// The pointer spring `k_r = m_r 4F_c/R`, ξ_crit of the material, for pair `props` with
+    /// JKR constants `jkr`.
+    pub fn spring(&self, props: &PairProperties, jkr: &Jkr) -> PointerSpring {
+        PointerSpring {
+            stiffness: self.modifier * 4.0 * jkr.pull_off_force / props.reduced_radius,
+            critical: props.critical_rolling,
+        }
+    }
+}
+
 impl TangentialLaw for WadaRolling {
     const KIND: &'static str = "wada";
     const FAMILY: TangentialFamily = TangentialFamily::Wada;
@@ -37,10 +48,7 @@ impl TangentialLaw for WadaRolling {
         jkr: &Jkr,
         _poisson_mean: f64,
     ) -> Option<PointerSpring> {
-        Some(PointerSpring {
-            stiffness: self.modifier * 4.0 * jkr.pull_off_force / props.reduced_radius,
-            critical: props.critical_rolling,
-        })
+        Some(self.spring(props, jkr))
     }
     fn reference_stiffness(&self, shared: &PairParams, _a_ref: f64) -> Option<f64> {
         Some(shared.wada.rolling_stiffness)

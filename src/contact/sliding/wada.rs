@@ -17,6 +17,18 @@ pub struct WadaSliding {
     pub modifier: f64,
 }
 
+impl WadaSliding {
+    /// The pointer spring `k_s = m_s 8G* a0`, `ζ_crit = (2−ν)a0/(16π)` for pair `props` with
+    /// JKR constants `jkr` and mean Poisson ratio `poisson_mean`.
+    pub fn spring(&self, props: &PairProperties, jkr: &Jkr, poisson_mean: f64) -> PointerSpring {
+        let a0 = jkr.equilibrium_radius;
+        PointerSpring {
+            stiffness: self.modifier * 8.0 * props.effective_shear_modulus * a0,
+            critical: (2.0 - poisson_mean) * a0 / (16.0 * std::f64::consts::PI),
+        }
+    }
+}
+
 impl TangentialLaw for WadaSliding {
     const KIND: &'static str = "wada";
     const FAMILY: TangentialFamily = TangentialFamily::Wada;
@@ -37,11 +49,7 @@ impl TangentialLaw for WadaSliding {
         jkr: &Jkr,
         poisson_mean: f64,
     ) -> Option<PointerSpring> {
-        let a0 = jkr.equilibrium_radius;
-        Some(PointerSpring {
-            stiffness: self.modifier * 8.0 * props.effective_shear_modulus * a0,
-            critical: (2.0 - poisson_mean) * a0 / (16.0 * std::f64::consts::PI),
-        })
+        Some(self.spring(props, jkr, poisson_mean))
     }
     fn reference_stiffness(&self, shared: &PairParams, _a_ref: f64) -> Option<f64> {
         Some(shared.wada.sliding_stiffness)
