@@ -131,6 +131,48 @@ fn find_cycle(g: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
     None
 }
 
+/// The submodules of `experiment/` and whom among them they import (`crate::experiment::X`
+/// paths; a file `experiment/X.rs` or under `experiment/X/` belongs to X).
+fn experiment_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let root = src().join("experiment");
+    let mut files = vec![];
+    rust_files(&root, &mut files);
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for p in &files {
+        let rel = p.strip_prefix(&root).unwrap();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
+        let m = first.trim_end_matches(".rs").to_string();
+        let entry = g.entry(m.clone()).or_default();
+        for path in crate_paths(&code_of(p)) {
+            if let Some(rest) = path.strip_prefix("experiment::") {
+                let target = rest.split("::").next().unwrap_or("").to_string();
+                if target != m && !target.is_empty() {
+                    entry.insert(target);
+                }
+            }
+        }
+    }
+    g
+}
+
+/// The experiments import each other without a cycle (aggregate_collision, collide and run
+/// formed one: run's test of the channel-sample header named aggregate_collision).
+#[test]
+fn experiment_submodules_have_no_import_cycle() {
+    let g = experiment_graph();
+    assert!(g.contains_key("run") && g.contains_key("aggregate_collision"));
+    assert_eq!(
+        find_cycle(&g),
+        None,
+        "import cycle among experiment/: {g:?}"
+    );
+}
+
 #[test]
 fn the_cycle_finder_finds_a_planted_cycle() {
     let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();

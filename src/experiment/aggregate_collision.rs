@@ -960,6 +960,27 @@ pub fn run_resumable(
 mod tests {
     use super::*;
 
+    /// Issue 11 item 5: the channel samples keep the columns of earlier builds (no `cap`
+    /// column), their channels from the one channel list.
+    #[test]
+    fn channel_sample_header_is_unchanged() {
+        let mut dissipated = Dissipation::default();
+        dissipated[Channel::Twisting] = 2.0;
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(ChannelSample {
+            time: 1.0,
+            contacts: 2,
+            dissipated,
+            kinetic: 3.0,
+        })
+        .unwrap();
+        assert_eq!(
+            String::from_utf8(w.into_inner().unwrap()).unwrap(),
+            "time,contacts,hysteresis,damping,sliding,rolling,twisting,stiffness_change,kinetic\n\
+             1.0,2,0.0,0.0,0.0,0.0,2.0,0.0,3.0\n"
+        );
+    }
+
     /// The grid search gives exactly the all-pairs minimum, near (grid path) and far (fallback).
     #[test]
     fn min_gap_equals_the_all_pairs_minimum() {

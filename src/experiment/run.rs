@@ -715,10 +715,11 @@ pub fn bodies_apart(sim: &Simulation, a: &[usize], b: &[usize]) -> bool {
 #[cfg(test)]
 mod tests {
 
-    /// Issue 11 item 5: energy.csv and the channel samples keep the columns of earlier builds
-    /// (with the always-zero `dissipated_cap`), their channels from the one channel list.
+    /// Issue 11 item 5: energy.csv keeps the columns of earlier builds (with the always-zero
+    /// `dissipated_cap`), its channels from the one channel list (the channel samples:
+    /// `aggregate_collision`).
     #[test]
-    fn energy_and_channel_headers_are_unchanged() {
+    fn energy_header_is_unchanged() {
         let header = |bytes: Vec<u8>| String::from_utf8(bytes).unwrap();
         let mut e = EnergyBudget::default();
         e.dissipated[Channel::Twisting] = 2.0;
@@ -730,19 +731,6 @@ mod tests {
              dissipated_hysteresis,dissipated_damping,dissipated_sliding,dissipated_rolling,\
              dissipated_twisting,dissipated_stiffness_change,dissipated_cap,total,contacts\n\
              3,0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,2.0,0.0,0.0,2.0,7\n"
-        );
-        let mut w = csv::Writer::from_writer(vec![]);
-        w.serialize(crate::experiment::aggregate_collision::ChannelSample {
-            time: 1.0,
-            contacts: 2,
-            dissipated: e.dissipated,
-            kinetic: 3.0,
-        })
-        .unwrap();
-        assert_eq!(
-            header(w.into_inner().unwrap()),
-            "time,contacts,hysteresis,damping,sliding,rolling,twisting,stiffness_change,kinetic\n\
-             1.0,2,0.0,0.0,0.0,0.0,2.0,0.0,3.0\n"
         );
     }
 
