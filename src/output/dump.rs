@@ -190,6 +190,31 @@ impl Dump {
         self.ids.get(k).copied().unwrap_or(k as u64 + 1)
     }
 
+    /// One line per atom, both formats: id, type, x y z and radius (in the length unit),
+    /// the velocity (m/s) `velocity_columns` times (XYZ has `vel` and `velo`), the angular
+    /// velocity (rad/s); every number `{:e}`.
+    fn atom_rows(&self, w: &mut String, p: &Particles, velocity_columns: usize) {
+        use std::fmt::Write as _;
+        let s = self.options.length_unit.per_metre();
+        for k in 0..p.len() {
+            let (x, v, om) = (p.position[k] * s, p.velocity[k], p.omega[k]);
+            let _ = write!(
+                w,
+                "{} {} {:e} {:e} {:e} {:e}",
+                self.id(k),
+                p.body[k] + 1,
+                x.x,
+                x.y,
+                x.z,
+                p.radius[k] * s
+            );
+            for _ in 0..velocity_columns {
+                let _ = write!(w, " {:e} {:e} {:e}", v.x, v.y, v.z);
+            }
+            let _ = writeln!(w, " {:e} {:e} {:e}", om.x, om.y, om.z);
+        }
+    }
+
     fn xyz_frame(&self, p: &Particles, step: u64, time: f64) -> String {
         use std::fmt::Write as _;
         let s = self.options.length_unit.per_metre();
@@ -211,28 +236,7 @@ impl Dump {
             o.z,
             self.options.length_unit.name()
         );
-        for k in 0..p.len() {
-            let (x, v, om) = (p.position[k] * s, p.velocity[k], p.omega[k]);
-            let _ = writeln!(
-                w,
-                "{} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
-                self.id(k),
-                p.body[k] + 1,
-                x.x,
-                x.y,
-                x.z,
-                p.radius[k] * s,
-                v.x,
-                v.y,
-                v.z,
-                v.x,
-                v.y,
-                v.z,
-                om.x,
-                om.y,
-                om.z
-            );
-        }
+        self.atom_rows(&mut w, p, 2);
         w
     }
 
@@ -250,25 +254,7 @@ impl Dump {
             let _ = writeln!(w, "{:e} {:e}", lo[a], hi[a]);
         }
         let _ = writeln!(w, "ITEM: ATOMS {LAMMPS_COLUMNS}");
-        for k in 0..p.len() {
-            let (x, v, om) = (p.position[k] * s, p.velocity[k], p.omega[k]);
-            let _ = writeln!(
-                w,
-                "{} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
-                self.id(k),
-                p.body[k] + 1,
-                x.x,
-                x.y,
-                x.z,
-                p.radius[k] * s,
-                v.x,
-                v.y,
-                v.z,
-                om.x,
-                om.y,
-                om.z
-            );
-        }
+        self.atom_rows(&mut w, p, 1);
         w
     }
 
