@@ -364,7 +364,13 @@ fn a_checkpoint_restores_every_state_array_to_the_bit() {
         assert_eq!(na.skin.to_bits(), nb.skin.to_bits());
         assert_eq!((a.step, a.time.to_bits()), (b.step, b.time.to_bits()));
         assert_eq!(d(&a.dissipated), d(&b.dissipated));
-        assert_eq!(d(&a.last), d(&b.last));
+        // (`lane_contacts` says which kernel ran the last step: a diagnostic, not state, and
+        // not kept by a checkpoint)
+        let state = |t: &dustmd::engine::forces::StepTotals| dustmd::engine::forces::StepTotals {
+            lane_contacts: 0,
+            ..*t
+        };
+        assert_eq!(d(&state(&a.last)), d(&state(&b.last)));
         assert_eq!(
             (a.contacts_made, a.contacts_broken),
             (b.contacts_made, b.contacts_broken)

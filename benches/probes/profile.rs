@@ -147,10 +147,11 @@ fn main() {
         std::fs::write(path, out).expect("write state");
     }
     println!(
-        "config {config} ({name}): {} monomers, {} pairs, {} contacts, {steps} steps, rebuilds during run {}, time {seconds:.6} s, cpu {cpu:.6} s",
+        "config {config} ({name}): {} monomers, {} pairs, {} contacts ({} in lanes), {steps} steps, rebuilds during run {}, time {seconds:.6} s, cpu {cpu:.6} s",
         sim.system.particles.len(),
         sim.contacts.len(),
         sim.last.active,
+        sim.last.lane_contacts,
         sim.neighbors.builds - builds
     );
 }

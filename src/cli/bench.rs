@@ -50,7 +50,8 @@ pub struct BenchArgs {
     /// The study scene of the science campaign: two hcp lattice aggregates of 2e4 monomers each
     /// (filling 0.55), preset seizinger_silicate, dt 2e-10 s, head-on at 0.03 m/s,
     /// --study-steps per round, --rounds interleaved: monomer-steps/s on 1 thread booked and
-    /// unbooked, on 2 threads, and on 1 thread with the monomers renumbered along a Morton curve.
+    /// unbooked and on 2 threads, each with the lane kernel off and on, and on 1 thread with
+    /// the monomers renumbered along a Morton curve.
     #[arg(long)]
     study: bool,
     /// Monomers per aggregate of --study.

@@ -48,6 +48,13 @@ pub trait DampingModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// [`super::resolved::DAMPING_RADIUS_FACTOR`] × the normal law's reference radius for the
     /// damping ratio of the normal mode.
     fn coefficient(&self, pair: &Self::Pair, contact_radius: f64) -> f64;
+    /// `(c_a, c_0)` with `coefficient(pair, a)` = `c_a·a + c_0` to the bit (one of the two
+    /// zero), for the lane kernel (`engine::forces::lanes`); `None` (the default): the law runs
+    /// on the scalar kernel only.
+    #[inline(always)]
+    fn lane_coefficient(&self, _pair: &Self::Pair) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// The empty damping slot: no damping force, compiled out of the force kernel.

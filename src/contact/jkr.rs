@@ -128,6 +128,11 @@ impl NormalModel for JkrNormal {
         }
     }
 
+    #[inline(always)]
+    fn lane_jkr(&self, pair: &Jkr) -> Option<JkrLaneConstants> {
+        Some(pair.lane_constants(self.detach))
+    }
+
     /// k_n = (6/5)E* a0 at the equilibrium.
     fn reference_stiffness(&self, pair: &Jkr, _props: &PairProperties) -> f64 {
         pair.equilibrium_stiffness()
@@ -322,6 +327,41 @@ impl Jkr {
     /// Energy lost in one make/break cycle, W = U(break) − U(touch) (J).
     pub fn cycle_loss(&self, detach: Detach) -> f64 {
         self.potential_at_break(detach) - self.potential_at_touch()
+    }
+}
+
+/// The JKR constants in the form the scalar code combines them (same products, so the lane
+/// kernel's force, potential and contact radius have its bits), and the break test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JkrLaneConstants {
+    /// δ_c (m).
+    pub critical_overlap: f64,
+    /// R/a0² (1/m).
+    pub g_per_overlap: f64,
+    /// 4F_c (N): F = 4F_c (u⁶ − u³).
+    pub force_scale: f64,
+    /// 4·6^(1/3)·F_c·δ_c (J): U = that × u⁴((4/5)u⁶ − (4/3)u³ + 1/3).
+    pub potential_scale: f64,
+    /// a0 (m): a = a0 u².
+    pub equilibrium_radius: f64,
+    /// A live contact breaks below this overlap (m) ...
+    pub break_overlap: f64,
+    /// ... or at it (the force rule).
+    pub break_inclusive: bool,
+}
+
+impl Jkr {
+    /// The constants of the lane kernel for the detach rule `detach`.
+    pub fn lane_constants(&self, detach: Detach) -> JkrLaneConstants {
+        JkrLaneConstants {
+            critical_overlap: self.critical_overlap,
+            g_per_overlap: self.g_per_overlap,
+            force_scale: 4.0 * self.pull_off_force,
+            potential_scale: 4.0 * CBRT6 * self.pull_off_force * self.critical_overlap,
+            equilibrium_radius: self.equilibrium_radius,
+            break_overlap: self.break_overlap(detach),
+            break_inclusive: matches!(detach, Detach::Force),
+        }
     }
 }
 

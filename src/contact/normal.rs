@@ -133,6 +133,13 @@ pub trait NormalModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     fn previous_contact_radius(&self, _pair: &Self::Pair, _u_prev: f64) -> Option<f64> {
         None
     }
+    /// The constants with which the lane kernel (`engine::forces::lanes`) evaluates the law in
+    /// blocks of contacts, giving [`NormalModel::evaluate`]'s bits; `None` (the default): the
+    /// law runs on the scalar kernel only.
+    #[inline(always)]
+    fn lane_jkr(&self, _pair: &Self::Pair) -> Option<super::jkr::JkrLaneConstants> {
+        None
+    }
 
     /// Normal stiffness (N/m) of the oscillation period that limits the time step.
     fn reference_stiffness(&self, pair: &Self::Pair, props: &PairProperties) -> f64;

@@ -58,6 +58,9 @@ pub trait TwistingModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// The stiffness follows the contact radius: the LAMMPS stiffness-change booking needs the
     /// previous contact radius while the twist is non-zero ([`TwistInput`]).
     const NEEDS_PREVIOUS_RADIUS: bool = false;
+    /// The law is the Wada twisting spring with the pair's `WadaConstants`, which the lane
+    /// kernel (`engine::forces::lanes`) evaluates with the scalar code's bits.
+    const LANE_WADA: bool = false;
 
     /// Read the spec from its `[model.twisting]` table (`kind` already matched).
     fn parse<R: SpecReader>(r: &R, material: &Material) -> Result<Self, R::Error>;

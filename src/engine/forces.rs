@@ -29,6 +29,11 @@ use crate::engine::system::System;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+mod f64x4;
+#[cfg(target_arch = "x86_64")]
+pub mod lanes;
+
 /// Pairs per work chunk (fixed: the summation order must not depend on the thread count).
 pub const CHUNK: usize = 256;
 
@@ -55,6 +60,8 @@ pub struct StepTotals {
     pub broken: u32,
     /// Live contacts after this evaluation.
     pub active: u32,
+    /// Of those, evaluated by the lane kernel ([`lanes`]); the others by the scalar kernel.
+    pub lane_contacts: u32,
 }
 
 impl StepTotals {
@@ -75,6 +82,7 @@ impl StepTotals {
         self.made += o.made;
         self.broken += o.broken;
         self.active += o.active;
+        self.lane_contacts += o.lane_contacts;
     }
 }
 
@@ -173,6 +181,8 @@ struct Views<'a, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
     n_pairs: usize,
     dt: f64,
     book_events: bool,
+    /// The lane kernel runs the pairs of the kernels that have one ([`Tangential::LANES`]).
+    lanes: bool,
 }
 
 impl<N: NormalModel, D: DampingModel, Tw: TwistingModel> Views<'_, N, D, Tw> {
@@ -442,6 +452,14 @@ fn run_pairs<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, 
     sink: &mut S,
 ) {
     let mut t = StepTotals::empty();
+    #[cfg(target_arch = "x86_64")]
+    if T::LANES && v.lanes {
+        // SAFETY: as below; `v.lanes` is set only where the CPU has AVX2 and the laws have
+        // lane forms (`lanes::supported`)
+        unsafe { lanes::run_pairs::<N, D, Tw, T, S>(v, start, end, &mut t, sink) };
+        *tot = t;
+        return;
+    }
     for k in start..end {
         // SAFETY: the caller owns pairs start..end exclusively.
         unsafe { pair::<N, D, Tw, T, S>(v, k, &mut t, sink) };
@@ -660,6 +678,11 @@ pub struct ForceBuffers {
     /// The spinning thread team that runs the ranges of the parallel path (made on first use;
     /// rayon is the fallback when its threads cannot be spawned).
     team: crate::engine::team::TeamSlot,
+    /// The lane kernel is switched off for this simulation (it runs by default where the CPU
+    /// and the model allow: the same bits).
+    pub(crate) lanes_off: bool,
+    /// The last pass ran the lane kernel.
+    pub(crate) ran_lanes: bool,
 }
 
 impl ForceBuffers {
@@ -999,7 +1022,8 @@ impl Pass<'_> {
             laws.damping_pairs.len() == params.len() && laws.twisting_pairs.len() == params.len(),
             "damping or twisting table out of step"
         );
-        let views = Views {
+        #[allow(unused_mut)]
+        let mut views = Views {
             laws,
             plan,
             params,
@@ -1024,11 +1048,20 @@ impl Pass<'_> {
             n_pairs,
             dt,
             book_events,
+            lanes: false,
         };
         // One monomorphised kernel per (normal law, damping law, twisting law, tangential slot
         // group): an empty damping, twisting or tangential slot is compiled out of the
         // per-contact path.
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
+        #[cfg(target_arch = "x86_64")]
+        {
+            views.lanes = !buffers.lanes_off
+                && tang == TangentialKind::Wada(3)
+                && lanes::available()
+                && lanes::supported(&views);
+        }
+        buffers.ran_lanes = views.lanes;
         let book = kernel != KernelChoice::Unbooked;
         // the stored energies may be left out only where `stored_energies` can sum them later
         let store = store_energies || !N::POTENTIAL_OF_STATE;
@@ -1349,6 +1382,8 @@ trait Tangential {
     /// for steps whose budget is not read; [`stored_energies`] sums them when it is). The
     /// per-contact spring energy is kept either way (a break books it).
     const STORE: bool = true;
+    /// The lane kernel ([`lanes`]) can run this kernel's pairs (the full Wada slot set).
+    const LANES: bool = false;
     /// Some slot is enabled in this run.
     fn enabled(plan: &TangentialPlan) -> bool;
     /// The tangential slots of live pair k: adds forces/torques, fills `energy`.
@@ -1399,6 +1434,7 @@ impl<T: Tangential> Tangential for Unbooked<T> {
     const PLANNED: bool = T::PLANNED;
     const POINTERS: bool = T::POINTERS;
     const BOOK: bool = false;
+    const LANES: bool = T::LANES;
     #[inline(always)]
     fn enabled(plan: &TangentialPlan) -> bool {
         T::enabled(plan)
@@ -1427,6 +1463,7 @@ impl<T: Tangential> Tangential for Lazy<T> {
     const POINTERS: bool = T::POINTERS;
     const BOOK: bool = T::BOOK;
     const STORE: bool = false;
+    const LANES: bool = T::LANES;
     #[inline(always)]
     fn enabled(plan: &TangentialPlan) -> bool {
         T::enabled(plan)
@@ -1489,6 +1526,7 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
     const ANY: bool = true;
     const PLANNED: bool = false;
     const POINTERS: bool = S || R;
+    const LANES: bool = S && R && T;
     #[inline(always)]
     fn enabled(_: &TangentialPlan) -> bool {
         true

@@ -365,6 +365,19 @@ impl Simulation {
         self.kernel
     }
 
+    /// Switch the lane kernel (`engine::forces::lanes`: blocks of 4 contacts in AVX2 registers,
+    /// the same bits as the scalar kernel) on or off for the following steps. On by default;
+    /// it runs only where the CPU has AVX2 and the model has a lane form (the full Wada model
+    /// with a JKR normal law), and `DUSTMD_LANES=0` switches it off for the whole process.
+    pub fn set_lane_kernel(&mut self, on: bool) {
+        self.buffers.lanes_off = !on;
+    }
+
+    /// True when the last force pass ran the lane kernel.
+    pub fn ran_lane_kernel(&self) -> bool {
+        self.buffers.ran_lanes
+    }
+
     /// Pull-off force of the first pair type (N), for reporting.
     pub fn reference_pull_off_force(&self) -> f64 {
         self.system.model.pull_off_force(0)

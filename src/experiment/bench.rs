@@ -653,6 +653,11 @@ pub struct StudyRow {
     pub booked: bool,
     /// Monomers renumbered along a Morton curve before the run ([`System::reorder_morton`]).
     pub morton: bool,
+    /// The lane kernel on (`engine::forces::lanes`; the same bits as off).
+    pub lanes: bool,
+    /// Share of the live contacts that the lane kernel evaluated in the last step of the
+    /// fastest round (0 with the kernel off).
+    pub lane_share: f64,
     /// Monomer-steps per second of wall time, fastest round.
     pub monomer_steps_per_s: f64,
     /// Wall time of every round (s).
@@ -676,9 +681,9 @@ pub struct StudyBench {
 /// The study scene of issue 14 in one collision: two hcp lattice aggregates of
 /// `monomers_each` silica monomers, filling 0.55, preset `seizinger_silicate`, dt 2e-10 s,
 /// head-on at 0.03 m/s from a 1e-10 m gap. Each configuration (1 thread booked and unbooked,
-/// 2 threads booked, 1 thread booked with the monomers in Morton order) runs `steps` steps from the same initial state, `rounds` times,
-/// interleaved; the fastest round counts. (The lane kernel of issue 10 item 1 does not exist
-/// yet: when it does, it becomes one more configuration here.)
+/// 2 threads booked, each with the lane kernel off and on, and 1 thread booked with the
+/// monomers in Morton order and lanes on) runs `steps` steps from the same initial state,
+/// `rounds` times, interleaved; the fastest round counts.
 pub fn study_collision(
     monomers_each: usize,
     steps: u64,
@@ -703,11 +708,15 @@ pub fn study_collision(
     let initial = aggregate_collision::build(&collision)?;
     let mut initial_morton = initial.clone();
     initial_morton.reorder_morton();
+    // (threads, booked, Morton order, lane kernel)
     let configs = [
-        (1, true, false),
-        (1, false, false),
-        (2, true, false),
-        (1, true, true),
+        (1, true, false, false),
+        (1, true, false, true),
+        (1, false, false, false),
+        (1, false, false, true),
+        (2, true, false, false),
+        (2, true, false, true),
+        (1, true, true, true),
     ];
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
@@ -715,10 +724,12 @@ pub fn study_collision(
         .map_err(|e| crate::error::Error::param("threads", e.to_string(), "a 2-thread pool"))?;
     let mut rows: Vec<StudyRow> = configs
         .iter()
-        .map(|&(threads, booked, morton)| StudyRow {
+        .map(|&(threads, booked, morton, lanes)| StudyRow {
             threads,
             booked,
             morton,
+            lanes,
+            lane_share: 0.0,
             monomer_steps_per_s: 0.0,
             round_seconds: vec![],
         })
@@ -727,11 +738,12 @@ pub fn study_collision(
     for round in 0..rounds.max(1) {
         for row in rows.iter_mut() {
             progress(&format!(
-                "study: round {}/{}, {} thread(s), {}",
+                "study: round {}/{}, {} thread(s), {}, lanes {}",
                 round + 1,
                 rounds.max(1),
                 row.threads,
-                if row.booked { "booked" } else { "unbooked" }
+                if row.booked { "booked" } else { "unbooked" },
+                if row.lanes { "on" } else { "off" }
             ));
             let opts = RunOptions {
                 kernel: if row.booked {
@@ -748,19 +760,27 @@ pub fn study_collision(
                     },
                 )
             };
-            let t = pool.install(|| -> Result<f64> {
+            let (t, share) = pool.install(|| -> Result<(f64, f64)> {
                 let system = if row.morton {
                     &initial_morton
                 } else {
                     &initial
                 };
                 let mut sim = Simulation::new(system.clone(), opts)?;
+                sim.set_lane_kernel(row.lanes);
                 monomers = sim.system.particles.len();
                 contacts = sim.last.active;
                 let t0 = Instant::now();
                 sim.advance(steps)?;
-                Ok(t0.elapsed().as_secs_f64())
+                let t = t0.elapsed().as_secs_f64();
+                Ok((
+                    t,
+                    sim.last.lane_contacts as f64 / sim.last.active.max(1) as f64,
+                ))
             })?;
+            if row.round_seconds.iter().all(|&r| t < r) {
+                row.lane_share = share;
+            }
             row.round_seconds.push(t);
         }
     }
@@ -797,9 +817,9 @@ pub fn study_table(r: &StudyBench) -> String {
     for row in &r.rows {
         let _ = writeln!(
             s,
-            "{:<34} {:>14.4e} monomer-steps/s",
+            "{:<48} {:>14.4e} monomer-steps/s{}",
             format!(
-                "dustmd, {} thread{}, {}{}",
+                "dustmd, {} thread{}, {}, lanes {}{}",
                 row.threads,
                 if row.threads > 1 { "s" } else { "" },
                 if row.booked {
@@ -807,27 +827,53 @@ pub fn study_table(r: &StudyBench) -> String {
                 } else {
                     "no energy booking"
                 },
+                if row.lanes { "on" } else { "off" },
                 if row.morton { ", Morton order" } else { "" }
             ),
-            row.monomer_steps_per_s
+            row.monomer_steps_per_s,
+            if row.lanes {
+                format!(
+                    " ({:.1} % of the contacts in lanes)",
+                    100.0 * row.lane_share
+                )
+            } else {
+                String::new()
+            }
         );
     }
-    if let (Some(one), Some(two)) = (
+    let find = |threads: usize, booked: bool, lanes: bool| {
         r.rows
             .iter()
-            .find(|x| x.threads == 1 && x.booked && !x.morton),
-        r.rows
-            .iter()
-            .find(|x| x.threads == 2 && x.booked && !x.morton),
-    ) {
-        let _ = writeln!(
-            s,
-            "{:<34} {:>14.2}",
-            "2 threads / 1 thread (booked)",
-            two.monomer_steps_per_s / one.monomer_steps_per_s
+            .find(|x| x.threads == threads && x.booked == booked && x.lanes == lanes && !x.morton)
+            .map(|x| x.monomer_steps_per_s)
+    };
+    for (what, threads, booked) in [
+        ("lanes on / off, 1 thread, booked", 1, true),
+        ("lanes on / off, 1 thread, no booking", 1, false),
+        ("lanes on / off, 2 threads, booked", 2, true),
+    ] {
+        if let (Some(on), Some(off)) = (find(threads, booked, true), find(threads, booked, false)) {
+            let _ = writeln!(s, "{what:<48} {:>14.2}", on / off);
+        }
+    }
+    for lanes in [false, true] {
+        if let (Some(one), Some(two)) = (find(1, true, lanes), find(2, true, lanes)) {
+            let _ = writeln!(
+                s,
+                "{:<48} {:>14.2}",
+                format!(
+                    "2 threads / 1 thread (booked, lanes {})",
+                    if lanes { "on" } else { "off" }
+                ),
+                two / one
+            );
+        }
+    }
+    if !crate::engine::forces::lanes::available() {
+        s.push_str(
+            "(this CPU has no AVX2, or DUSTMD_LANES=0: the lanes-on rows ran the scalar kernel)\n",
         );
     }
-    s.push_str("lane kernel (issue 10 item 1): not built yet; it will be a further row\n");
     s
 }
 

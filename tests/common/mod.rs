@@ -182,6 +182,17 @@ pub fn elastic_ball(
     model: &dustmd::contact::ContactModel,
     ball_radius: f64,
 ) -> dustmd::engine::system::System {
+    ball_of_materials(model, ball_radius, 0)
+}
+
+/// As [`elastic_ball`], with every `every`-th monomer (0: none) of a second material: silica
+/// with 1.3 times the surface energy and 0.8 times the Young modulus, same radius (three pair
+/// types with different constants).
+pub fn ball_of_materials(
+    model: &dustmd::contact::ContactModel,
+    ball_radius: f64,
+    every: usize,
+) -> dustmd::engine::system::System {
     use dustmd::engine::system::{ParticleSpec, ParticleType, System};
     use dustmd::material::{Material, PairProperties};
     use nalgebra::{UnitQuaternion, Vector3};
@@ -192,25 +203,33 @@ pub fn elastic_ball(
     let mut rnd = centred_uniform(12345);
     let specs: Vec<ParticleSpec> = sites
         .iter()
-        .map(|x| ParticleSpec {
+        .enumerate()
+        .map(|(k, x)| ParticleSpec {
             position: Vector3::new(x[0], x[1], x[2]),
             velocity: Vector3::new(rnd(), rnd(), rnd()) * 2e-3,
             omega: Vector3::new(rnd(), rnd(), rnd()) * 20.0,
             orientation: UnitQuaternion::identity(),
-            kind: 0,
+            kind: (every > 0 && k % every == 0) as u32,
             body: 0,
             prescribed: false,
         })
         .collect();
-    System::new(
-        vec![m],
-        vec![ParticleType {
+    let mut materials = vec![m];
+    let mut types = vec![ParticleType {
+        radius: m.radius,
+        material: 0,
+    }];
+    if every > 0 {
+        let mut second = m;
+        second.surface_energy *= 1.3;
+        second.youngs_modulus *= 0.8;
+        materials.push(second);
+        types.push(ParticleType {
             radius: m.radius,
-            material: 0,
-        }],
-        *model,
-        &specs,
-    )
+            material: 1,
+        });
+    }
+    System::new(materials, types, *model, &specs)
 }
 
 /// Stir a system hard: a shear flow v_x = 2e4 s⁻¹ · y plus uniform noise of ±0.25 m/s per

@@ -30,6 +30,11 @@ impl DampingModel for ConstantDamping {
     fn coefficient(&self, _pair: &(), _contact_radius: f64) -> f64 {
         self.coefficient
     }
+    /// 0·a + c = c (a finite).
+    #[inline(always)]
+    fn lane_coefficient(&self, _pair: &()) -> Option<(f64, f64)> {
+        Some((0.0, self.coefficient))
+    }
 }
 
 #[cfg(test)]

@@ -52,6 +52,11 @@ impl DampingModel for ViscoelasticDamping {
     fn coefficient(&self, _pair: &(), contact_radius: f64) -> f64 {
         self.eta * contact_radius
     }
+    /// η·a + 0 = η·a (a ≥ 0).
+    #[inline(always)]
+    fn lane_coefficient(&self, _pair: &()) -> Option<(f64, f64)> {
+        Some((self.eta, 0.0))
+    }
 }
 
 #[cfg(test)]

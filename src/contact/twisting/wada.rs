@@ -34,6 +34,7 @@ impl TwistingModel for WadaTwisting {
     type Pair = ();
     const KIND: &'static str = "wada";
     const FAMILY: TwistFamily = TwistFamily::Wada;
+    const LANE_WADA: bool = true;
 
     fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
         r.known(&["kind", "modifier", "shear"])?;

@@ -528,6 +528,8 @@ impl Persist for StepTotals {
             made,
             broken,
             active,
+            // (a diagnostic of the kernel choice, not state: not kept)
+            lane_contacts: _,
         } = *self;
         w.f64(stored_normal);
         w.f64(stored_springs);
@@ -548,6 +550,7 @@ impl Persist for StepTotals {
             made: r.u32(what)?,
             broken: r.u32(what)?,
             active: r.u32(what)?,
+            lane_contacts: 0,
         })
     }
 }

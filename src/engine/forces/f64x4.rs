@@ -1,0 +1,237 @@
+//! Four f64 lanes in one AVX2 register, for the lane kernel ([`super::lanes`]).
+//!
+//! Every operation is one IEEE operation per lane (no fused multiply-add), so a formula written
+//! with these in the scalar code's order gives the scalar code's bits in every lane. The methods
+//! are `#[inline(always)]` and only meaningful inside a function compiled with
+//! `#[target_feature(enable = "avx2")]`, where the intrinsics inline to single instructions;
+//! callers check the CPU first ([`super::lanes::available`]).
+
+use std::arch::x86_64::*;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Sub};
+
+/// Four f64 values, or four lane masks (all bits set = true).
+#[derive(Clone, Copy)]
+pub(super) struct F4(__m256d);
+
+impl F4 {
+    /// The same value in every lane.
+    #[inline(always)]
+    pub fn splat(x: f64) -> F4 {
+        // SAFETY: AVX is checked by the caller of the lane kernel
+        unsafe { F4(_mm256_set1_pd(x)) }
+    }
+
+    /// Lanes 0..4 from four values (built in registers: no store-to-load round trip).
+    #[inline(always)]
+    pub fn new(a: f64, b: f64, c: f64, d: f64) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_set_pd(d, c, b, a)) }
+    }
+
+    /// Lane l = `f(l)`.
+    #[inline(always)]
+    pub fn gather(f: impl Fn(usize) -> f64) -> F4 {
+        F4::new(f(0), f(1), f(2), f(3))
+    }
+
+    /// Lanes 0..4 from an array.
+    #[inline(always)]
+    pub fn load(a: &[f64; 4]) -> F4 {
+        // SAFETY: four f64 in bounds; AVX as above
+        unsafe { F4(_mm256_loadu_pd(a.as_ptr())) }
+    }
+
+    /// Lanes 0..4 into an array.
+    #[inline(always)]
+    pub fn store(self, a: &mut [f64; 4]) {
+        // SAFETY: four f64 in bounds; AVX as above
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) }
+    }
+
+    /// Lanes 0..4 as an array.
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; 4] {
+        let mut a = [0.0; 4];
+        self.store(&mut a);
+        a
+    }
+
+    /// √x per lane (correctly rounded, as `f64::sqrt`).
+    #[inline(always)]
+    pub fn sqrt(self) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_sqrt_pd(self.0)) }
+    }
+
+    /// |x| per lane (sign bit cleared, as `f64::abs`).
+    #[inline(always)]
+    pub fn abs(self) -> F4 {
+        // SAFETY: AVX as above
+        unsafe {
+            let mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fff_ffff_ffff_ffff));
+            F4(_mm256_and_pd(self.0, mask))
+        }
+    }
+
+    /// Mask of `self > o` (false where either is NaN, as the scalar `>`).
+    #[inline(always)]
+    pub fn gt(self, o: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+
+    /// Mask of `self < o` (false where either is NaN).
+    #[inline(always)]
+    pub fn lt(self, o: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+
+    /// Mask of `self <= o` (false where either is NaN).
+    #[inline(always)]
+    pub fn le(self, o: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_cmp_pd::<_CMP_LE_OQ>(self.0, o.0)) }
+    }
+
+    /// Per lane: `a` where the mask `self` is set, else `b`.
+    #[inline(always)]
+    pub fn select(self, a: F4, b: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_blendv_pd(b.0, a.0, self.0)) }
+    }
+
+    /// Mask `self & !o`.
+    #[inline(always)]
+    pub fn and_not(self, o: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_andnot_pd(o.0, self.0)) }
+    }
+
+    /// The lanes whose mask is set, as bits 0..4.
+    #[inline(always)]
+    pub fn bits(self) -> u32 {
+        // SAFETY: AVX as above
+        unsafe { _mm256_movemask_pd(self.0) as u32 }
+    }
+
+    /// A mask from bits 0..4 (lane l set when bit l is).
+    #[inline(always)]
+    pub fn mask_of(bits: u32) -> F4 {
+        let m = |l: u32| if bits >> l & 1 == 1 { -1i64 } else { 0 };
+        // SAFETY: AVX as above
+        unsafe {
+            F4(_mm256_castsi256_pd(_mm256_set_epi64x(
+                m(3),
+                m(2),
+                m(1),
+                m(0),
+            )))
+        }
+    }
+}
+
+macro_rules! binary {
+    ($tr:ident, $f:ident, $op:ident) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                // SAFETY: AVX as above
+                unsafe { F4($op(self.0, o.0)) }
+            }
+        }
+    };
+}
+binary!(Add, add, _mm256_add_pd);
+binary!(Sub, sub, _mm256_sub_pd);
+binary!(Mul, mul, _mm256_mul_pd);
+binary!(Div, div, _mm256_div_pd);
+binary!(BitAnd, bitand, _mm256_and_pd);
+binary!(BitOr, bitor, _mm256_or_pd);
+
+impl Neg for F4 {
+    type Output = F4;
+    /// Sign flip (as the scalar unary minus, not 0 − x).
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
+    }
+}
+
+/// A 3-vector of lanes (x, y, z), the lane form of `Vector3<f64>` with its operations in
+/// nalgebra's order (dot: `(x·x' + y·y') + z·z'`; cross: `(y z' − z y', z x' − x z', x y' − y x')`).
+#[derive(Clone, Copy)]
+pub(super) struct V4 {
+    pub x: F4,
+    pub y: F4,
+    pub z: F4,
+}
+
+impl V4 {
+    /// Lane l = `f(l)`.
+    #[inline(always)]
+    pub fn gather(f: impl Fn(usize) -> nalgebra::Vector3<f64>) -> V4 {
+        let w = [f(0), f(1), f(2), f(3)];
+        V4 {
+            x: F4::new(w[0].x, w[1].x, w[2].x, w[3].x),
+            y: F4::new(w[0].y, w[1].y, w[2].y, w[3].y),
+            z: F4::new(w[0].z, w[1].z, w[2].z, w[3].z),
+        }
+    }
+    #[inline(always)]
+    pub fn splat(x: f64) -> V4 {
+        V4 {
+            x: F4::splat(x),
+            y: F4::splat(x),
+            z: F4::splat(x),
+        }
+    }
+    #[inline(always)]
+    pub fn dot(self, o: V4) -> F4 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    pub fn norm_squared(self) -> F4 {
+        self.dot(self)
+    }
+    #[inline(always)]
+    pub fn cross(self, o: V4) -> V4 {
+        V4 {
+            x: self.y * o.z - self.z * o.y,
+            y: self.z * o.x - self.x * o.z,
+            z: self.x * o.y - self.y * o.x,
+        }
+    }
+    /// `s · self` per component.
+    #[inline(always)]
+    pub fn scale(self, s: F4) -> V4 {
+        V4 {
+            x: s * self.x,
+            y: s * self.y,
+            z: s * self.z,
+        }
+    }
+    #[inline(always)]
+    pub fn add(self, o: V4) -> V4 {
+        V4 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+    #[inline(always)]
+    pub fn sub(self, o: V4) -> V4 {
+        V4 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+    /// The components as arrays (lane l of each in element l).
+    #[inline(always)]
+    pub fn to_arrays(self) -> [[f64; 4]; 3] {
+        [self.x.to_array(), self.y.to_array(), self.z.to_array()]
+    }
+}

@@ -1,0 +1,521 @@
+//! The lane kernel: the pair pass of the full Wada/Seizinger model (JKR normal, viscoelastic or
+//! constant damping, Wada sliding, rolling and twisting springs) over blocks of 4 consecutive
+//! pairs in AVX2 registers ([`F4`]), chosen at run time (`is_x86_feature_detected!`).
+//!
+//! Per block: each pair's inputs are gathered by scalar code (centre difference, relative
+//! velocity and spin, world pointers `R p` — nalgebra's own operations, so the same bits),
+//! then every pair is evaluated lane-wise as if it were a quiet live contact: JKR root from the
+//! warm start with exactly the scalar solver's steps (one Halley-or-Newton step, then one
+//! Newton step, the result after the first when its stop test passes), force, potential,
+//! contact radius, damping, the three springs. A lane is *quiet* when its contact is live and
+//! does not break, the solver stops within those two steps and stays at t > 0, and no spring
+//! readjusts (|ξ| ≤ ξ_crit, |ζ| ≤ ζ_crit, |φ| ≤ φ_crit). Then, in pair order, a quiet lane's
+//! results are committed (state, step totals, sink) and every other pair — not in contact,
+//! created, broken, readjusted, or a solver that needs a cold start or a third step — is run by
+//! the scalar kernel ([`super::pair`]), which stays the reference.
+//!
+//! Same bits: each lane does the scalar code's IEEE operations in its order (Rust does not
+//! contract to FMA; nalgebra's dot and cross orders, [`V4`]), and the totals and the sink see
+//! the pairs in pair order, so forces, torques, states and energy sums are bit-identical to
+//! the scalar kernel's (tested: `tests/lanes.rs`, the threads and crosscheck suites with the
+//! kernel on and off). One exception by construction: a quiet pair adds nothing to the sliding,
+//! rolling, twisting and stiffness-change sums where the scalar code adds +0.0, which cannot
+//! change a sum that starts at +0.0.
+
+use super::f64x4::{F4, V4};
+use super::{get, pair, Sink, StepTotals, Tangential, Views};
+use crate::channel::Channel;
+use crate::contact::damping::DampingModel;
+use crate::contact::jkr::U_BREAK as UC;
+use crate::contact::normal::NormalModel;
+use crate::contact::twisting::TwistingModel;
+use nalgebra::Vector3;
+use std::sync::OnceLock;
+
+/// True when this CPU runs the lane kernel (AVX2) and `DUSTMD_LANES=0` does not switch it off
+/// (checked once per process).
+pub fn available() -> bool {
+    static AVAILABLE: OnceLock<bool> = OnceLock::new();
+    *AVAILABLE.get_or_init(|| {
+        std::env::var("DUSTMD_LANES").map_or(true, |v| v != "0")
+            && std::is_x86_feature_detected!("avx2")
+    })
+}
+
+/// True when the laws of `v` have lane forms for every pair type: the JKR normal law (no
+/// per-contact state, no dissipation while live), a damping law of the form `c_a a + c_0` (or
+/// none), and the Wada twisting law. (The tangential kernel is checked by the caller:
+/// [`Tangential::LANES`].)
+pub(super) fn supported<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
+) -> bool {
+    !N::STATE
+        && !N::DISSIPATES
+        && Tw::LANE_WADA
+        && v.laws.normal_pairs.len() == v.params.len()
+        && v.laws
+            .normal_pairs
+            .iter()
+            .all(|np| v.laws.law.lane_jkr(np).is_some())
+        && (!D::ACTIVE
+            || v.laws
+                .damping_pairs
+                .iter()
+                .all(|dp| v.laws.damping.lane_coefficient(dp).is_some()))
+        && (v.rotation.len() == v.position.len())
+}
+
+/// The constants of one pair type, as the scalar code uses them.
+#[derive(Clone, Copy)]
+struct Scalars {
+    critical_overlap: f64,
+    g_per_overlap: f64,
+    force_scale: f64,
+    potential_scale: f64,
+    equilibrium_radius: f64,
+    break_overlap: f64,
+    damping_per_radius: f64,
+    damping_constant: f64,
+    reduced_radius: f64,
+    rolling_stiffness: f64,
+    sliding_stiffness: f64,
+    twisting_stiffness: f64,
+    rolling_critical2: f64,
+    sliding_critical2: f64,
+    twisting_critical: f64,
+    /// −k_r R R (the rolling torque factor).
+    rolling_torque: f64,
+    break_inclusive: bool,
+}
+
+impl Scalars {
+    #[inline(always)]
+    fn of<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+        v: &Views<'_, N, D, Tw>,
+        pt: usize,
+    ) -> Scalars {
+        // SAFETY (indexing): pt is a pair type of the model; `supported` checked every table
+        let p = &v.params[pt];
+        let jkr = v
+            .laws
+            .law
+            .lane_jkr(&v.laws.normal_pairs[pt])
+            .expect("lane kernel: checked by `supported`");
+        let (damping_per_radius, damping_constant) = if D::ACTIVE {
+            v.laws
+                .damping
+                .lane_coefficient(&v.laws.damping_pairs[pt])
+                .expect("lane kernel: checked by `supported`")
+        } else {
+            (0.0, 0.0)
+        };
+        let w = &p.wada;
+        let rr = p.props.reduced_radius;
+        Scalars {
+            critical_overlap: jkr.critical_overlap,
+            g_per_overlap: jkr.g_per_overlap,
+            force_scale: jkr.force_scale,
+            potential_scale: jkr.potential_scale,
+            equilibrium_radius: jkr.equilibrium_radius,
+            break_overlap: jkr.break_overlap,
+            damping_per_radius,
+            damping_constant,
+            reduced_radius: rr,
+            rolling_stiffness: w.rolling_stiffness,
+            sliding_stiffness: w.sliding_stiffness,
+            twisting_stiffness: w.twisting_stiffness,
+            rolling_critical2: w.rolling_critical * w.rolling_critical,
+            sliding_critical2: w.sliding_critical * w.sliding_critical,
+            twisting_critical: w.twisting_critical,
+            rolling_torque: -w.rolling_stiffness * rr * rr,
+            break_inclusive: jkr.break_inclusive,
+        }
+    }
+}
+
+/// [`Scalars`] in lanes (lane l: the pair type of the block's pair l).
+#[derive(Clone, Copy)]
+struct Consts {
+    critical_overlap: F4,
+    g_per_overlap: F4,
+    force_scale: F4,
+    potential_scale: F4,
+    equilibrium_radius: F4,
+    break_overlap: F4,
+    damping_per_radius: F4,
+    damping_constant: F4,
+    reduced_radius: F4,
+    rolling_stiffness: F4,
+    sliding_stiffness: F4,
+    twisting_stiffness: F4,
+    rolling_critical2: F4,
+    sliding_critical2: F4,
+    twisting_critical: F4,
+    rolling_torque: F4,
+    break_inclusive: bool,
+}
+
+impl Consts {
+    #[inline(always)]
+    fn lanes(s: [&Scalars; 4]) -> Consts {
+        macro_rules! lane {
+            ($f:ident) => {
+                F4::load(&[s[0].$f, s[1].$f, s[2].$f, s[3].$f])
+            };
+        }
+        Consts {
+            critical_overlap: lane!(critical_overlap),
+            g_per_overlap: lane!(g_per_overlap),
+            force_scale: lane!(force_scale),
+            potential_scale: lane!(potential_scale),
+            equilibrium_radius: lane!(equilibrium_radius),
+            break_overlap: lane!(break_overlap),
+            damping_per_radius: lane!(damping_per_radius),
+            damping_constant: lane!(damping_constant),
+            reduced_radius: lane!(reduced_radius),
+            rolling_stiffness: lane!(rolling_stiffness),
+            sliding_stiffness: lane!(sliding_stiffness),
+            twisting_stiffness: lane!(twisting_stiffness),
+            rolling_critical2: lane!(rolling_critical2),
+            sliding_critical2: lane!(sliding_critical2),
+            twisting_critical: lane!(twisting_critical),
+            rolling_torque: lane!(rolling_torque),
+            // (the detach rule is the law's, the same for every pair type)
+            break_inclusive: s[0].break_inclusive,
+        }
+    }
+}
+
+/// The gathered inputs of a block (lane l: pair l of the block).
+struct Inputs {
+    dvec: V4,
+    rel_velocity: V4,
+    rel_omega: V4,
+    n_i: V4,
+    n_j: V4,
+    radius_i: F4,
+    radius_j: F4,
+    u_prev: F4,
+    u_prev2: F4,
+    twist: F4,
+    /// Bit l: pair l is a live contact.
+    active: u32,
+}
+
+/// The results of a block's quiet lanes.
+struct Outputs {
+    force: [[f64; 4]; 3],
+    torque_i: [[f64; 4]; 3],
+    torque_j: [[f64; 4]; 3],
+    u: [f64; 4],
+    twist: [f64; 4],
+    normal_total: [f64; 4],
+    overlap: [f64; 4],
+    damping_work: [f64; 4],
+    potential: [f64; 4],
+    spring: [f64; 4],
+    /// Bit l: lane l is quiet (its results stand for the scalar code's).
+    quiet: u32,
+}
+
+const SIX_UC2: f64 = 6.0 * UC * UC;
+const FOUR_UC: f64 = 4.0 * UC;
+const TWELVE_UC: f64 = 12.0 * UC;
+const TWELVE_UC2: f64 = 12.0 * UC * UC;
+const TWENTYFOUR_UC: f64 = 24.0 * UC;
+/// `jkr::newton_t`'s stop tolerance.
+const TOL: f64 = 1e-14;
+
+/// One step of `jkr::newton_t` on h(t) in every lane (Halley where `first` and its basin test
+/// pass, else Newton), branch-free. Returns (next t, stop test passed, next t > 0).
+#[inline(always)]
+fn solver_step(g: F4, t: F4, first: bool) -> (F4, F4, F4) {
+    let c = F4::splat;
+    let h = t * t * ((t + c(FOUR_UC)) * t + c(SIX_UC2)) - g;
+    let dh = ((c(4.0) * t + c(TWELVE_UC)) * t + c(TWELVE_UC2)) * t;
+    let d2h = (c(12.0) * t + c(TWENTYFOUR_UC)) * t + c(TWELVE_UC2);
+    let dh2 = dh * dh;
+    let hd2 = h * d2h;
+    let halley = if first {
+        hd2.abs().le(c(0.5) * dh2)
+    } else {
+        F4::mask_of(0)
+    };
+    let num = halley.select(c(2.0) * h * dh, h);
+    let den = halley.select(c(2.0) * dh2 - hd2, dh);
+    let step = num / den;
+    let next = t - step;
+    let us = (c(UC) + t) * step.abs();
+    let done_halley = (c(36.0) * us * us * us).le(c(TOL) * dh2);
+    let done_newton = (d2h * step * step).le(c(2.0 * TOL) * (c(UC) + next) * dh);
+    let done = halley.select(done_halley, done_newton);
+    (next, done, next.gt(c(0.0)))
+}
+
+/// Evaluate a block as quiet live contacts (see the module text); `damped` is
+/// [`DampingModel::ACTIVE`], `book` and `store` are [`Tangential::BOOK`] and
+/// [`Tangential::STORE`] (constants of the monomorphised caller).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn evaluate_block(
+    damped: bool,
+    book: bool,
+    store: bool,
+    x: &Inputs,
+    c: &Consts,
+    dt: f64,
+    twist_dt: f64,
+) -> Outputs {
+    let s = F4::splat;
+    let zero = s(0.0);
+    // geometry
+    let dvec = x.dvec;
+    let d2 = dvec.norm_squared();
+    let (r_i, r_j) = (x.radius_i, x.radius_j);
+    let rsum = r_i + r_j;
+    let d = d2.sqrt();
+    let overlap = rsum - d;
+    let breaks = if c.break_inclusive {
+        overlap.le(c.break_overlap)
+    } else {
+        overlap.lt(c.break_overlap)
+    };
+    let n = dvec.scale(s(1.0) / d);
+
+    // JKR root from the warm start (linear extrapolation of the last two roots)
+    let (u_prev, u_prev2) = (x.u_prev, x.u_prev2);
+    let guess = u_prev2.gt(zero).select(s(2.0) * u_prev - u_prev2, u_prev);
+    let g = (overlap + c.critical_overlap) * c.g_per_overlap;
+    let t0 = guess - s(UC);
+    let warm = g.gt(zero) & t0.gt(zero);
+    let (t1, done1, pos1) = solver_step(g, t0, true);
+    let (t2, done2, pos2) = solver_step(g, t1, false);
+    let after_one = pos1 & done1;
+    let after_two = pos1.and_not(done1) & pos2 & done2;
+    let solved = warm & (after_one | after_two);
+    let u = s(UC) + after_one.select(t1, t2);
+    let u2 = u * u;
+    let u3 = u2 * u;
+    let elastic = c.force_scale * (u3 * u3 - u3);
+    let contact_radius = c.equilibrium_radius * u2;
+    let potential = if book && store {
+        let u4 = u2 * u2;
+        c.potential_scale * (u4 * ((s(0.8) * u3 - s(4.0 / 3.0)) * u3 + s(1.0 / 3.0)))
+    } else {
+        zero
+    };
+
+    // damping
+    let rel_velocity = x.rel_velocity;
+    let (damping_force, damping_work) = if damped {
+        let rate = -rel_velocity.dot(n);
+        let coefficient = c.damping_per_radius * contact_radius + c.damping_constant;
+        let force = coefficient * rate;
+        (force, if book { force * rate * s(dt) } else { zero })
+    } else {
+        (zero, zero)
+    };
+    let normal_total = elastic + damping_force;
+    let mut force = n.scale(normal_total);
+
+    // Wada springs at the stored pointers (no readjustment in a quiet lane)
+    let (n_i, n_j) = (x.n_i, x.n_j);
+    let xi = n_i.add(n_j).scale(c.reduced_radius);
+    let raw = n_i.scale(r_i).sub(n_j.scale(r_j));
+    let zeta_raw_normal = raw.dot(n);
+    let zeta = raw.sub(n.scale(zeta_raw_normal));
+    let xi2 = xi.norm_squared();
+    let zeta2 = zeta.norm_squared();
+    let readjusts = xi2.gt(c.rolling_critical2) | zeta2.gt(c.sliding_critical2);
+
+    let m_roll = n_i.cross(n_j).scale(c.rolling_torque);
+    let mut torque_i = V4::splat(0.0).add(m_roll);
+    let mut torque_j = V4::splat(0.0).sub(m_roll);
+    let ks = c.sliding_stiffness;
+    force = force.add(zeta.scale(ks * zeta_raw_normal / d));
+    torque_i = torque_i.sub(n_i.cross(zeta).scale(ks * r_i));
+    torque_j = torque_j.add(n_j.cross(zeta).scale(ks * r_j));
+
+    // Wada twisting
+    let phi = x.twist + x.rel_omega.dot(n) * s(twist_dt);
+    let caps = phi.abs().gt(c.twisting_critical);
+    let kt = c.twisting_stiffness;
+    let m_twist = n.scale(-kt * phi);
+    torque_i = torque_i.add(m_twist);
+    torque_j = torque_j.sub(m_twist);
+    let spring = if book {
+        s(0.5) * (c.rolling_stiffness * xi2 + ks * zeta2) + s(0.5) * kt * phi * phi
+    } else {
+        zero
+    };
+
+    let quiet = (solved.and_not(breaks).and_not(readjusts).and_not(caps)).bits() & x.active;
+    Outputs {
+        force: force.to_arrays(),
+        torque_i: torque_i.to_arrays(),
+        torque_j: torque_j.to_arrays(),
+        u: u.to_array(),
+        twist: phi.to_array(),
+        normal_total: normal_total.to_array(),
+        overlap: overlap.to_array(),
+        damping_work: damping_work.to_array(),
+        potential: potential.to_array(),
+        spring: spring.to_array(),
+        quiet,
+    }
+}
+
+/// Gather pairs `k..k + 4` (built field by field in registers) and their particles.
+///
+/// # Safety
+/// As [`super::pair`]; the pointer, twist and solver arrays are full (checked by the pass).
+#[inline(always)]
+unsafe fn gather<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
+    k: usize,
+) -> (Inputs, [usize; 4], [usize; 4]) {
+    // SAFETY (every closure): as the caller's
+    let i = [0, 1, 2, 3].map(|l| unsafe { get(v.i, k + l) } as usize);
+    let j = [0, 1, 2, 3].map(|l| unsafe { get(v.j, k + l) } as usize);
+    let solver = [0, 1, 2, 3].map(|l| unsafe { *v.solver.at(k + l) });
+    let mut active = 0;
+    for l in 0..4 {
+        active |= (*v.active.at(k + l) as u32) << l;
+    }
+    let x = Inputs {
+        dvec: V4::gather(|l| unsafe { get(v.position, i[l]) - get(v.position, j[l]) }),
+        rel_velocity: V4::gather(|l| unsafe { get(v.velocity, i[l]) - get(v.velocity, j[l]) }),
+        rel_omega: V4::gather(|l| unsafe { get(v.omega, i[l]) - get(v.omega, j[l]) }),
+        n_i: V4::gather(|l| unsafe { get(v.rotation, i[l]) * *v.pointer_i.at(k + l) }),
+        n_j: V4::gather(|l| unsafe { get(v.rotation, j[l]) * *v.pointer_j.at(k + l) }),
+        radius_i: F4::gather(|l| unsafe { get(v.radius, i[l]) }),
+        radius_j: F4::gather(|l| unsafe { get(v.radius, j[l]) }),
+        u_prev: F4::gather(|l| solver[l][0]),
+        u_prev2: F4::gather(|l| solver[l][1]),
+        twist: F4::gather(|l| unsafe { *v.twist.at(k + l) }),
+        active,
+    };
+    (x, i, j)
+}
+
+/// Pairs `start..end` of kernel `T` (a full Wada slot set), 4 at a time, in pair order.
+///
+/// # Safety
+/// As [`super::pair`] for every pair of the range; [`available`] and [`supported`] are true.
+pub(super) unsafe fn run_pairs<
+    N: NormalModel,
+    D: DampingModel,
+    Tw: TwistingModel,
+    T: Tangential,
+    S: Sink,
+>(
+    v: &Views<'_, N, D, Tw>,
+    start: usize,
+    end: usize,
+    tot: &mut StepTotals,
+    sink: &mut S,
+) {
+    run_pairs_avx2::<N, D, Tw, T, S>(v, start, end, tot, sink)
+}
+
+#[target_feature(enable = "avx2")]
+unsafe fn run_pairs_avx2<
+    N: NormalModel,
+    D: DampingModel,
+    Tw: TwistingModel,
+    T: Tangential,
+    S: Sink,
+>(
+    v: &Views<'_, N, D, Tw>,
+    start: usize,
+    end: usize,
+    tot: &mut StepTotals,
+    sink: &mut S,
+) {
+    let one_type = v.n_types == 1;
+    let shared = Scalars::of(v, 0);
+    let shared_lanes = Consts::lanes([&shared; 4]);
+    let twist_dt = if v.book_events { v.dt } else { 0.0 };
+    let mut k = start;
+    while k + 4 <= end {
+        let (x, i, j) = gather(v, k);
+        let o = if x.active == 0 {
+            None
+        } else {
+            let per_type;
+            let c = if one_type {
+                &shared_lanes
+            } else {
+                let s = [0, 1, 2, 3].map(|l| Scalars::of(v, v.pair_type(i[l], j[l])));
+                per_type = Consts::lanes([&s[0], &s[1], &s[2], &s[3]]);
+                &per_type
+            };
+            Some(evaluate_block(
+                D::ACTIVE,
+                T::BOOK,
+                T::STORE,
+                &x,
+                c,
+                v.dt,
+                twist_dt,
+            ))
+        };
+        for l in 0..4 {
+            let kl = k + l;
+            match &o {
+                Some(o) if o.quiet >> l & 1 == 1 => {
+                    commit::<N, D, Tw, T, S>(v, kl, i[l], j[l], l, o, tot, sink)
+                }
+                _ => pair::<N, D, Tw, T, S>(v, kl, tot, sink),
+            }
+        }
+        k += 4;
+    }
+    for kl in k..end {
+        pair::<N, D, Tw, T, S>(v, kl, tot, sink);
+    }
+}
+
+/// Lane `l` of a block is quiet: write what the scalar code would for its pair `k` (i, j).
+///
+/// # Safety
+/// As [`super::pair`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+unsafe fn commit<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+    v: &Views<'_, N, D, Tw>,
+    k: usize,
+    i: usize,
+    j: usize,
+    l: usize,
+    o: &Outputs,
+    tot: &mut StepTotals,
+    sink: &mut S,
+) {
+    let solver = v.solver.at(k);
+    *solver = [o.u[l], solver[0]];
+    *v.twist.at(k) = o.twist[l];
+    if T::BOOK && D::ACTIVE {
+        tot.dissipated[Channel::Damping] += o.damping_work[l];
+    }
+    if T::BOOK && T::STORE {
+        tot.stored_normal += o.potential[l];
+    }
+    let normal_total = o.normal_total[l];
+    if -normal_total > tot.max_tension {
+        tot.max_tension = -normal_total;
+    }
+    if o.overlap[l] > tot.max_overlap {
+        tot.max_overlap = o.overlap[l];
+    }
+    tot.active += 1;
+    tot.lane_contacts += 1;
+    if T::BOOK {
+        *v.spring.at(k) = o.spring[l];
+        if T::STORE {
+            tot.stored_springs += o.spring[l];
+        }
+    }
+    let v3 = |a: &[[f64; 4]; 3]| Vector3::new(a[0][l], a[1][l], a[2][l]);
+    sink.emit(k, i, j, v3(&o.force), v3(&o.torque_i), v3(&o.torque_j));
+}
