@@ -467,3 +467,50 @@ fn run_warns_on_energy_drift_and_strict_writes_nothing() {
     let left = std::fs::read_dir(&strict).map_or(0, |r| r.count());
     assert_eq!(left, 0, "files left in {}", strict.display());
 }
+
+#[test]
+fn bench_study_reports_every_configuration_with_lanes_off_and_on() {
+    let out = dustmd(&[
+        "bench",
+        "--study",
+        "--study-monomers",
+        "150",
+        "--study-steps",
+        "3",
+        "--rounds",
+        "1",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for row in [
+        "1 thread, booked, lanes off",
+        "1 thread, booked, lanes on",
+        "1 thread, no energy booking, lanes on",
+        "2 threads, booked, lanes on",
+        "lanes on, Morton order",
+        "lanes on / off, 1 thread, booked",
+        "ceiling: two 1-thread runs at once",
+        "2 threads / ceiling",
+    ] {
+        assert!(text.contains(row), "no `{row}` row in:\n{text}");
+    }
+    if dustmd::engine::forces::lanes::available() {
+        // the lattice bodies are at rest inside: nearly every contact is quiet
+        for line in text
+            .lines()
+            .filter(|l| l.contains("lanes on") && l.contains("monomer-steps/s ("))
+        {
+            let share: f64 = line
+                .split('(')
+                .nth(1)
+                .and_then(|x| x.split_whitespace().next())
+                .and_then(|x| x.parse().ok())
+                .unwrap_or_else(|| panic!("no lane share in `{line}`"));
+            assert!(share > 90.0, "{line}");
+        }
+    }
+}

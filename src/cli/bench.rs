@@ -51,7 +51,8 @@ pub struct BenchArgs {
     /// (filling 0.55), preset seizinger_silicate, dt 2e-10 s, head-on at 0.03 m/s,
     /// --study-steps per round, --rounds interleaved: monomer-steps/s on 1 thread booked and
     /// unbooked and on 2 threads, each with the lane kernel off and on, and on 1 thread with
-    /// the monomers renumbered along a Morton curve.
+    /// the monomers renumbered along a Morton curve; and two 1-thread runs at once (the
+    /// machine's ceiling for 2 threads).
     #[arg(long)]
     study: bool,
     /// Monomers per aggregate of --study.

@@ -676,6 +676,9 @@ pub struct StudyBench {
     pub dt: f64,
     pub velocity: f64,
     pub rows: Vec<StudyRow>,
+    /// Two independent 1-thread runs (booked, lanes on) at the same time, their rates summed,
+    /// fastest round: the machine's ceiling for 2 threads (monomer-steps/s).
+    pub ceiling_two_runs: f64,
 }
 
 /// The study scene of issue 14 in one collision: two hcp lattice aggregates of
@@ -735,7 +738,27 @@ pub fn study_collision(
         })
         .collect();
     let (mut monomers, mut contacts) = (0, 0);
+    let mut ceiling_two_runs: f64 = 0.0;
+    let one_run = || -> Result<f64> {
+        let mut sim = Simulation::new(initial.clone(), RunOptions::new(dt, Backend::Serial))?;
+        let t0 = Instant::now();
+        sim.advance(steps)?;
+        Ok(sim.system.particles.len() as f64 * steps as f64 / t0.elapsed().as_secs_f64())
+    };
     for round in 0..rounds.max(1) {
+        progress(&format!(
+            "study: round {}/{}, two 1-thread runs at once (the ceiling)",
+            round + 1,
+            rounds.max(1)
+        ));
+        let (r1, r2) = std::thread::scope(|s| {
+            let h1 = s.spawn(one_run);
+            let h2 = s.spawn(one_run);
+            (h1.join(), h2.join())
+        });
+        let panicked = || crate::error::Error::param("bench", "a ceiling run panicked", "");
+        ceiling_two_runs =
+            ceiling_two_runs.max(r1.map_err(|_| panicked())?? + r2.map_err(|_| panicked())??);
         for row in rows.iter_mut() {
             progress(&format!(
                 "study: round {}/{}, {} thread(s), {}, lanes {}",
@@ -799,6 +822,7 @@ pub fn study_collision(
         dt,
         velocity,
         rows,
+        ceiling_two_runs,
     })
 }
 
@@ -868,6 +892,19 @@ pub fn study_table(r: &StudyBench) -> String {
                 two / one
             );
         }
+    }
+    let _ = writeln!(
+        s,
+        "{:<48} {:>14.4e} monomer-steps/s",
+        "ceiling: two 1-thread runs at once (lanes on)", r.ceiling_two_runs
+    );
+    if let Some(two) = find(2, true, true) {
+        let _ = writeln!(
+            s,
+            "{:<48} {:>14.2}",
+            "2 threads / ceiling (booked, lanes on)",
+            two / r.ceiling_two_runs
+        );
     }
     if !crate::engine::forces::lanes::available() {
         s.push_str(
