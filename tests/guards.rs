@@ -44,6 +44,7 @@ fn collision(
         record_every: 0,
         parallel: false,
         dump: None,
+        order: dustmd::engine::system::ParticleOrder::Input,
     }
 }
 

@@ -32,6 +32,7 @@ fn collision(n: usize, v: f64, stretch: f64) -> AggregateCollision {
         record_every: 0,
         parallel: false,
         dump: None,
+        order: dustmd::engine::system::ParticleOrder::Input,
     }
 }
 

@@ -118,6 +118,18 @@ pub struct CollideArgs {
     /// cluster and coordination analysis need um. Needs --dump.
     #[arg(long, value_enum, requires = "dump")]
     length_unit: Option<LengthUnitArg>,
+    /// Aggregate collision: number the monomers as given (input) or along a Morton curve
+    /// (morton: neighbours near in memory, faster at large N; other round-off, so other bits
+    /// than input). Trajectories keep the input's atom ids either way.
+    #[arg(long, value_enum, default_value_t = OrderArg::Input)]
+    order: OrderArg,
+}
+
+/// `--order` of `collide`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OrderArg {
+    Input,
+    Morton,
 }
 
 pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
@@ -147,6 +159,7 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
         strict,
         dump_format,
         length_unit,
+        order,
     } = args;
     let aggregate_mode = projectile.is_some();
     let (mode, other) = if aggregate_mode {
@@ -254,6 +267,10 @@ pub fn execute(args: CollideArgs) -> anyhow::Result<ExitCode> {
                 every: dump_every,
                 options: dump_options(dump_format, length_unit),
             }),
+            order: match order {
+                OrderArg::Input => dustmd::engine::system::ParticleOrder::Input,
+                OrderArg::Morton => dustmd::engine::system::ParticleOrder::Morton,
+            },
         };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(1))

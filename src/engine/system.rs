@@ -184,8 +184,8 @@ impl System {
     /// Renumber the particles along a Morton curve over cells of the largest diameter
     /// ([`morton_order`]); returns the permutation: new particle k was particle `order[k]`
     /// ([`in_input_order`] puts per-particle values back). Changes the summation order of the
-    /// force pass, hence the round-off of aggregate runs: opt-in (used by `dustmd bench
-    /// --study`), not applied by the scene and collision builders.
+    /// force pass, hence the round-off of aggregate runs: opt-in ([`ParticleOrder::Morton`] of
+    /// a collision or sweep, `dustmd bench --study`).
     pub fn reorder_morton(&mut self) -> Vec<u32> {
         let order = morton_order(&self.particles.position, 2.0 * self.max_radius());
         self.particles.permute(&order);
@@ -225,6 +225,29 @@ pub fn in_input_order<T: Copy + Default>(values: &[T], order: &[u32]) -> Vec<T> 
         out[k as usize] = *v;
     }
     out
+}
+
+/// The order in which a builder numbers the particles of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ParticleOrder {
+    /// As given (the bodies one after the other, each in its generator's order).
+    #[default]
+    Input,
+    /// Renumbered along a Morton curve ([`System::reorder_morton`]): neighbours near in memory,
+    /// measured +25 % on the study scene at 4·10⁴ monomers (`dustmd bench --study`); the
+    /// round-off of a run differs from `Input` (the summation order of the forces changes).
+    Morton,
+}
+
+impl ParticleOrder {
+    /// From its name in a spec: `input` or `morton`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "input" => Some(ParticleOrder::Input),
+            "morton" => Some(ParticleOrder::Morton),
+            _ => None,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -760,6 +760,7 @@ pub fn aggregate_collision_of(c: &AggregateCase, dt: f64) -> Result<AggregateCol
         record_every: 0,
         parallel: false,
         dump: None,
+        order: crate::engine::system::ParticleOrder::Input,
     })
 }
 

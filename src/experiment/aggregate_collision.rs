@@ -5,7 +5,7 @@ use crate::contact::ContactModel;
 use crate::engine::observe::{Channel, Dissipation};
 use crate::engine::pipeline::{ContactEvent, Control, Extremes, Observer, Stop};
 use crate::engine::simulation::{Backend, KernelChoice, RunOptions, Simulation};
-use crate::engine::system::{ParticleSpec, ParticleType, System};
+use crate::engine::system::{ParticleOrder, ParticleSpec, ParticleType, System};
 use crate::error::{Error, Result};
 use crate::experiment::run::{DriftTracker, EnergyDrift};
 use crate::fragments::{self, Classification, OutcomeThresholds};
@@ -83,6 +83,9 @@ pub struct AggregateCollision {
     /// Trajectory (file, every N steps, format and units), readable by OVITO/ASE/ParaView;
     /// atom ids 1..N (projectile file order, then target), type 1 = projectile, 2 = target.
     pub dump: Option<crate::output::dump::DumpTarget>,
+    /// How the run numbers the monomers ([`ParticleOrder::Morton`]: faster at large N, other
+    /// round-off); outputs keep the input's atom ids either way.
+    pub order: ParticleOrder,
 }
 
 /// One sample of the dissipation channels over time.
@@ -464,15 +467,14 @@ fn sorted_differences(new: &[(u32, u32)], old: &[(u32, u32)]) -> (u64, u64) {
     )
 }
 
-/// Whether the centres of mass of the projectile (the first `n_a` monomers) and the target
-/// move apart.
-fn bodies_receding(sim: &Simulation, n_a: usize) -> bool {
+/// Whether the centres of mass of the projectile (body 0) and the target (body 1) move apart.
+fn bodies_receding(sim: &Simulation) -> bool {
     let p = &sim.system.particles;
     let mut com = [Vector3::zeros(); 2];
     let mut vel = [Vector3::zeros(); 2];
     let mut mass = [0.0; 2];
     for k in 0..p.len() {
-        let s = usize::from(k >= n_a);
+        let s = usize::from(p.body[k] != 0);
         mass[s] += p.mass[k];
         com[s] += p.mass[k] * p.position[k];
         vel[s] += p.mass[k] * p.velocity[k];
@@ -514,7 +516,6 @@ const CHECK_EVERY: u64 = 10;
 struct CollisionObserver<'a> {
     c: &'a AggregateCollision,
     n: usize,
-    n_a: usize,
     k0: f64,
     cap_steps: u64,
     settle_steps: u64,
@@ -595,7 +596,7 @@ impl CollisionObserver<'_> {
         if !touched {
             // a grazing pass can step over the touching window: receding bodies that never
             // touched have missed each other
-            return if bodies_receding(sim, self.n_a) {
+            return if bodies_receding(sim) {
                 Control::Stop("miss")
             } else {
                 Control::Continue
@@ -767,7 +768,17 @@ pub fn run_resumable(
             "an integer >= 1 (steps between checkpoints)",
         ));
     }
-    let sys = build(c)?;
+    let mut sys = build(c)?;
+    // the input's atom ids of the particles in run order (None: the same order)
+    let input_ids = match c.order {
+        ParticleOrder::Input => None,
+        ParticleOrder::Morton => Some(
+            sys.reorder_morton()
+                .iter()
+                .map(|&k| u64::from(k) + 1)
+                .collect::<Vec<u64>>(),
+        ),
+    };
     let miss = !paths_cross(
         &centred(&c.projectile, &c.orientation_projectile),
         &centred(&c.target, &c.orientation_target),
@@ -786,11 +797,12 @@ pub fn run_resumable(
     let n = sim.system.particles.len();
     let n_a = c.projectile.len();
     let m_total: f64 = sim.system.particles.mass.iter().sum();
-    let m_a: f64 = sim.system.particles.mass[..n_a].iter().sum();
+    let p = &sim.system.particles;
+    let m_a: f64 = (0..n).filter(|&k| p.body[k] == 0).map(|k| p.mass[k]).sum();
     let mu = m_a * (m_total - m_a) / m_total;
     let mut dump = match &c.dump {
         Some(t) if t.every > 0 => {
-            let mut d = crate::output::dump::Dump::create_with(&t.path, t.options, None)?;
+            let mut d = crate::output::dump::Dump::create_with(&t.path, t.options, input_ids)?;
             d.frame(&sim.system.particles, 0, 0.0)?;
             Some((d, t.every))
         }
@@ -819,7 +831,6 @@ pub fn run_resumable(
     let mut obs = CollisionObserver {
         c,
         n,
-        n_a,
         k0,
         cap_steps,
         settle_steps: (c.settle_time / c.dt).ceil() as u64,

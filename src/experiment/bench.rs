@@ -520,6 +520,7 @@ fn head_on_pair(
         record_every: 0,
         parallel: false,
         dump: None,
+        order: crate::engine::system::ParticleOrder::Input,
     })
 }
 

@@ -14,6 +14,7 @@ use crate::aggregate::{self, Geometry, Kind, Packing, Size, Spec};
 use crate::channel::{Channel, Dissipation};
 use crate::contact::ContactModel;
 use crate::engine::simulation::{Backend, RunOptions, Simulation};
+use crate::engine::system::ParticleOrder;
 use crate::error::{Error, Result};
 use crate::experiment::aggregate_collision::{self, AggregateCollision, ChannelSample};
 use crate::experiment::fit::{self, PowerLaw};
@@ -68,6 +69,8 @@ pub struct SweepSpec {
     pub settle_time: Option<f64>,
     pub hold_steps: u64,
     pub record_every: u64,
+    /// How each run numbers its monomers (`[collision] order`, default `input`).
+    pub order: ParticleOrder,
     pub windows: Vec<(f64, f64)>,
     pub thresholds: OutcomeThresholds,
 }
@@ -406,8 +409,22 @@ impl SweepSpec {
                 "settle_time",
                 "hold_steps",
                 "record_every",
+                "order",
             ],
         )?;
+        let order = match col.get("order") {
+            None => ParticleOrder::Input,
+            Some(v) => v
+                .as_str()
+                .and_then(ParticleOrder::parse)
+                .ok_or_else(|| {
+                    c.value_err(
+                        "collision.order",
+                        format!("{v}"),
+                        "\"input\" (as generated) or \"morton\" (renumbered along a Morton curve: faster at large N, other round-off)",
+                    )
+                })?,
+        };
         let velocities = match col.get("velocities") {
             Some(Value::Array(vs)) if !vs.is_empty() => {
                 let mut out = vec![];
@@ -487,6 +504,7 @@ impl SweepSpec {
             settle_time: auto_f64(&c, p, col, "settle_time")?,
             hold_steps: uint(&c, p, col, "hold_steps", Some(1000))?,
             record_every: uint(&c, p, col, "record_every", Some(200))?,
+            order,
             windows,
             thresholds: OutcomeThresholds::default(),
         })
@@ -632,6 +650,7 @@ impl SweepSpec {
             record_every: self.record_every,
             parallel,
             dump: None,
+            order: self.order,
         })
     }
 }

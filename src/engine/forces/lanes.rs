@@ -398,6 +398,30 @@ unsafe fn gather<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
     (x, i, j)
 }
 
+/// Pairs ahead of the current block whose far endpoints are prefetched.
+const PREFETCH_AHEAD: usize = 16;
+
+/// Ask for the cache lines of the j endpoints of pairs `k..k + 4` (positions, velocities,
+/// spins, rotation matrices): the i endpoints advance slowly (pairs are sorted by i) and the
+/// hardware prefetcher follows them; the j endpoints are scattered over a few lattice layers.
+///
+/// # Safety
+/// Pairs `k..k + 4` exist.
+#[inline(always)]
+unsafe fn prefetch<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
+    v: &Views<'_, N, D, Tw>,
+    k: usize,
+) {
+    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+    for l in 0..4 {
+        let j = get(v.j, k + l) as usize;
+        _mm_prefetch::<_MM_HINT_T0>(v.position.as_ptr().add(j) as *const i8);
+        _mm_prefetch::<_MM_HINT_T0>(v.velocity.as_ptr().add(j) as *const i8);
+        _mm_prefetch::<_MM_HINT_T0>(v.omega.as_ptr().add(j) as *const i8);
+        _mm_prefetch::<_MM_HINT_T0>(v.rotation.as_ptr().add(j) as *const i8);
+    }
+}
+
 /// Pairs `start..end` of kernel `T` (a full Wada slot set), 4 at a time, in pair order.
 ///
 /// # Safety
@@ -438,6 +462,9 @@ unsafe fn run_pairs_avx2<
     let twist_dt = if v.book_events { v.dt } else { 0.0 };
     let mut k = start;
     while k + 4 <= end {
+        if k + PREFETCH_AHEAD + 4 <= end {
+            prefetch(v, k + PREFETCH_AHEAD);
+        }
         let (x, i, j) = gather(v, k);
         let o = if x.active == 0 {
             None
