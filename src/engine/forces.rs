@@ -141,6 +141,19 @@ pub enum KernelChoice {
     Generic,
 }
 
+/// The particle values the lane kernel reads per endpoint, packed in one record (2–3 cache
+/// lines instead of the 6 of the separate arrays): copies, so the same bits.
+#[derive(Debug, Clone, Copy)]
+#[repr(C)]
+pub(crate) struct Endpoint {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub omega: Vector3<f64>,
+    /// Body → world rotation matrix.
+    pub rotation: Matrix3<f64>,
+    pub radius: f64,
+}
+
 /// Force and torques of one pair, written by the parallel path and gathered per particle.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairForce {
@@ -183,6 +196,8 @@ struct Views<'a, N: NormalModel, D: DampingModel, Tw: TwistingModel> {
     book_events: bool,
     /// The lane kernel runs the pairs of the kernels that have one ([`Tangential::LANES`]).
     lanes: bool,
+    /// The particles packed for the lane kernel (empty unless it runs).
+    endpoints: &'a [Endpoint],
 }
 
 impl<N: NormalModel, D: DampingModel, Tw: TwistingModel> Views<'_, N, D, Tw> {
@@ -683,6 +698,8 @@ pub struct ForceBuffers {
     pub(crate) lanes_off: bool,
     /// The last pass ran the lane kernel.
     pub(crate) ran_lanes: bool,
+    /// The particles packed for the lane kernel.
+    endpoints: Vec<Endpoint>,
 }
 
 impl ForceBuffers {
@@ -710,7 +727,7 @@ impl ForceBuffers {
         let (op, on) = self.owners.heap_bytes();
         (
             vec_bytes(&self.chunk_totals) + vec_bytes(&self.outputs) + op,
-            vec_bytes(&self.rotation) + on,
+            vec_bytes(&self.rotation) + vec_bytes(&self.endpoints) + on,
         )
     }
 
@@ -1049,6 +1066,7 @@ impl Pass<'_> {
             dt,
             book_events,
             lanes: false,
+            endpoints: &[],
         };
         // One monomorphised kernel per (normal law, damping law, twisting law, tangential slot
         // group): an empty damping, twisting or tangential slot is compiled out of the
@@ -1060,6 +1078,18 @@ impl Pass<'_> {
                 && tang == TangentialKind::Wada(3)
                 && lanes::available()
                 && lanes::supported(&views);
+            if views.lanes {
+                let e = &mut buffers.endpoints;
+                e.clear();
+                e.extend((0..position.len()).map(|k| Endpoint {
+                    position: position[k],
+                    velocity: velocity[k],
+                    omega: omega[k],
+                    rotation: buffers.rotation[k],
+                    radius: radius[k],
+                }));
+                views.endpoints = &buffers.endpoints;
+            }
         }
         buffers.ran_lanes = views.lanes;
         let book = kernel != KernelChoice::Unbooked;

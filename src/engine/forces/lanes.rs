@@ -62,7 +62,7 @@ pub(super) fn supported<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
                 .damping_pairs
                 .iter()
                 .all(|dp| v.laws.damping.lane_coefficient(dp).is_some()))
-        && (v.rotation.len() == v.position.len())
+        && v.rotation.len() == v.position.len()
 }
 
 /// The constants of one pair type, as the scalar code uses them.
@@ -382,14 +382,16 @@ unsafe fn gather<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
     for l in 0..4 {
         active |= (*v.active.at(k + l) as u32) << l;
     }
+    let e = |p: usize| unsafe { &*v.endpoints.as_ptr().add(p) };
+    let (ei, ej) = ([0, 1, 2, 3].map(|l| e(i[l])), [0, 1, 2, 3].map(|l| e(j[l])));
     let x = Inputs {
-        dvec: V4::gather(|l| unsafe { get(v.position, i[l]) - get(v.position, j[l]) }),
-        rel_velocity: V4::gather(|l| unsafe { get(v.velocity, i[l]) - get(v.velocity, j[l]) }),
-        rel_omega: V4::gather(|l| unsafe { get(v.omega, i[l]) - get(v.omega, j[l]) }),
-        n_i: V4::gather(|l| unsafe { get(v.rotation, i[l]) * *v.pointer_i.at(k + l) }),
-        n_j: V4::gather(|l| unsafe { get(v.rotation, j[l]) * *v.pointer_j.at(k + l) }),
-        radius_i: F4::gather(|l| unsafe { get(v.radius, i[l]) }),
-        radius_j: F4::gather(|l| unsafe { get(v.radius, j[l]) }),
+        dvec: V4::gather(|l| ei[l].position - ej[l].position),
+        rel_velocity: V4::gather(|l| ei[l].velocity - ej[l].velocity),
+        rel_omega: V4::gather(|l| ei[l].omega - ej[l].omega),
+        n_i: V4::gather(|l| ei[l].rotation * unsafe { *v.pointer_i.at(k + l) }),
+        n_j: V4::gather(|l| ej[l].rotation * unsafe { *v.pointer_j.at(k + l) }),
+        radius_i: F4::gather(|l| ei[l].radius),
+        radius_j: F4::gather(|l| ej[l].radius),
         u_prev: F4::gather(|l| solver[l][0]),
         u_prev2: F4::gather(|l| solver[l][1]),
         twist: F4::gather(|l| unsafe { *v.twist.at(k + l) }),
@@ -415,10 +417,11 @@ unsafe fn prefetch<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
     use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
     for l in 0..4 {
         let j = get(v.j, k + l) as usize;
-        _mm_prefetch::<_MM_HINT_T0>(v.position.as_ptr().add(j) as *const i8);
-        _mm_prefetch::<_MM_HINT_T0>(v.velocity.as_ptr().add(j) as *const i8);
-        _mm_prefetch::<_MM_HINT_T0>(v.omega.as_ptr().add(j) as *const i8);
-        _mm_prefetch::<_MM_HINT_T0>(v.rotation.as_ptr().add(j) as *const i8);
+        let p = v.endpoints.as_ptr().wrapping_add(j) as *const i8;
+        // (a record is 152 bytes: its first, second and third cache lines)
+        _mm_prefetch::<_MM_HINT_T0>(p);
+        _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+        _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(128));
     }
 }
 
