@@ -1079,15 +1079,46 @@ impl Pass<'_> {
                 && lanes::available()
                 && lanes::supported(&views);
             if views.lanes {
+                let n = position.len();
                 let e = &mut buffers.endpoints;
-                e.clear();
-                e.extend((0..position.len()).map(|k| Endpoint {
-                    position: position[k],
-                    velocity: velocity[k],
-                    omega: omega[k],
-                    rotation: buffers.rotation[k],
-                    radius: radius[k],
-                }));
+                if e.len() != n {
+                    e.clear();
+                    e.resize(
+                        n,
+                        Endpoint {
+                            position: Vector3::zeros(),
+                            velocity: Vector3::zeros(),
+                            omega: Vector3::zeros(),
+                            rotation: Matrix3::zeros(),
+                            radius: 0.0,
+                        },
+                    );
+                }
+                let (out, rotation) = (Raw::new(e), &buffers.rotation);
+                let fill = |range: std::ops::Range<usize>| {
+                    for k in range {
+                        // SAFETY: k < n, and the ranges of the team's threads are disjoint
+                        unsafe {
+                            *out.at(k) = Endpoint {
+                                position: get(position, k),
+                                velocity: get(velocity, k),
+                                omega: get(omega, k),
+                                rotation: get(rotation, k),
+                                radius: get(radius, k),
+                            }
+                        };
+                    }
+                };
+                let team = if parallel && backend.uses_team() {
+                    buffers.team.get(threads)
+                } else {
+                    None
+                };
+                match team {
+                    // one contiguous range per thread (elementwise copies: the same bits)
+                    Some(team) => team.run(&|t| fill(t * n / threads..(t + 1) * n / threads)),
+                    None => fill(0..n),
+                }
                 views.endpoints = &buffers.endpoints;
             }
         }
