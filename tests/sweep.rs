@@ -673,6 +673,16 @@ fn status_reads_a_sweep_so_far_and_a_resume_completes_it() {
         (Some(3), Some(3))
     );
     assert_eq!(v["throughput"]["runs"].as_u64(), Some(3));
+    // a sweep whose first run is still in flight: nothing finished, nothing written
+    let fresh = d.path().join("fresh");
+    std::fs::create_dir(&fresh).unwrap();
+    std::fs::copy(full.join("spec.toml"), fresh.join("spec.toml")).unwrap();
+    let o = dustmd(&["sweep", "status", fresh.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("runs 0 of 3 finished"), "{text}");
+    assert!(text.contains("nothing written"), "{text}");
+    assert!(!fresh.join("runs.csv").exists());
     // a directory without a sweep is refused with its name
     let o = dustmd(&["sweep", "status", d.path().to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));

@@ -133,10 +133,14 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<ExitCode> {
                 print!("{}", output::json_text(&s)?);
             } else {
                 print!("{}", sweep_status::status_text(&s));
-                println!(
-                    "wrote {}/runs.csv, summary.csv, fits.json, e_v.svg, outcomes.svg, channels.svg (over the finished runs)",
-                    dir.display()
-                );
+                if s.done > 0 {
+                    println!(
+                        "wrote {}/runs.csv, summary.csv, fits.json, e_v.svg, outcomes.svg, channels.svg (over the finished runs)",
+                        dir.display()
+                    );
+                } else {
+                    println!("no run finished yet: nothing written");
+                }
             }
             return Ok(ExitCode::SUCCESS);
         }

@@ -73,11 +73,18 @@ pub fn status(dir: &Path) -> Result<SweepStatus> {
             "the --out directory of a sweep (it writes spec.toml before its first run)",
         ));
     }
-    // the log while there is one, else runs.csv (a merged sweep)
-    let (spec, rows) = crate::experiment::compare::read_sweep(dir)?;
-    let timing = read_timing(&dir.join(sweep::TIMING), &rows)?;
-    let rows = sweep::finish(&spec, dir, rows, true)?;
-    let mut s = of_rows(&spec, &rows, timing);
+    // the log while there is one, else runs.csv (a merged sweep); neither: no run finished
+    // yet (the first may be in flight), nothing to summarise or write
+    let started = dir.join(sweep::LOG).exists() || dir.join("runs.csv").exists();
+    let (mut s, rows) = if started {
+        let (spec, rows) = crate::experiment::compare::read_sweep(dir)?;
+        let timing = read_timing(&dir.join(sweep::TIMING), &rows)?;
+        let rows = sweep::finish(&spec, dir, rows, true)?;
+        (of_rows(&spec, &rows, timing), rows)
+    } else {
+        let spec = SweepSpec::from_file(&spec_path)?;
+        (of_rows(&spec, &[], None), vec![])
+    };
     let done: std::collections::HashSet<&str> = rows.iter().map(|r| r.key.as_str()).collect();
     for key in sweep::in_flight_checkpoints(dir)? {
         if done.contains(key.as_str()) {
