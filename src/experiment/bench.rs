@@ -941,8 +941,10 @@ mod tests {
     fn study_bench_runs_every_configuration_on_the_same_scene() {
         let r = study_collision(60, 5, 1, &mut |_| {}).unwrap();
         assert!(r.monomers >= 100, "{}", r.monomers);
-        assert_eq!(r.rows.len(), 4);
+        assert_eq!(r.rows.len(), 7);
         assert_eq!(r.rows.iter().filter(|x| x.morton).count(), 1);
+        assert_eq!(r.rows.iter().filter(|x| x.lanes).count(), 4);
+        assert!(r.ceiling_two_runs.is_finite() && r.ceiling_two_runs > 0.0);
         assert!(r.rows.iter().all(|x| x.round_seconds.len() == 1
             && x.monomer_steps_per_s.is_finite()
             && x.monomer_steps_per_s > 0.0));
@@ -950,7 +952,9 @@ mod tests {
         assert!(
             t.contains("2 threads / 1 thread")
                 && t.contains("no energy booking")
-                && t.contains("Morton order"),
+                && t.contains("Morton order")
+                && t.contains("lanes on / off")
+                && t.contains("2 threads / ceiling"),
             "{t}"
         );
         assert!(study_collision(60, 0, 1, &mut |_| {}).is_err());
