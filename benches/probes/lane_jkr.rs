@@ -17,14 +17,9 @@
     clippy::too_many_arguments,
     clippy::neg_cmp_op_on_partial_ord
 )]
+use dustmd::contact::jkr::solver::{FOUR_UC, SIX_UC2, TOL, TWELVE_UC, TWELVE_UC2, TWENTYFOUR_UC};
 use dustmd::contact::jkr::{newton_t, U_BREAK as UC};
 use std::time::Instant;
-const SIX_UC2: f64 = 6.0 * UC * UC;
-const FOUR_UC: f64 = 4.0 * UC;
-const TWELVE_UC: f64 = 12.0 * UC;
-const TWELVE_UC2: f64 = 12.0 * UC * UC;
-const TWENTYFOUR_UC: f64 = 24.0 * UC;
-const TOL: f64 = 1e-14;
 
 struct P {
     crit: f64,

@@ -378,6 +378,19 @@ fn upper_bound_t(g: f64) -> f64 {
     (g / SIX_UC2).sqrt().min(g.sqrt().sqrt())
 }
 
+/// The coefficients of h(t) and its derivatives in u_c, and the stop tolerance of
+/// [`newton_t`] (shared with the lane kernel, `engine::forces::lanes`, which repeats its steps).
+pub mod solver {
+    use super::U_BREAK as UC;
+    pub const SIX_UC2: f64 = 6.0 * UC * UC;
+    pub const FOUR_UC: f64 = 4.0 * UC;
+    pub const TWELVE_UC: f64 = 12.0 * UC;
+    pub const TWELVE_UC2: f64 = 12.0 * UC * UC;
+    pub const TWENTYFOUR_UC: f64 = 24.0 * UC;
+    /// Predicted relative error of u below which the iteration stops.
+    pub const TOL: f64 = 1e-14;
+}
+
 /// One Halley step, then Newton, on h(t) from t0 > 0.
 ///
 /// With u = u_c + t: h' = 4(u³ − u_c³), h'' = 12u², h''' = 24u. Halley's step
@@ -396,13 +409,8 @@ fn upper_bound_t(g: f64) -> f64 {
 /// checks its bits against this function, not a copy.
 #[inline(always)]
 pub fn newton_t(g: f64, t0: f64) -> f64 {
+    use solver::*;
     const UC: f64 = U_BREAK;
-    const SIX_UC2: f64 = 6.0 * UC * UC;
-    const FOUR_UC: f64 = 4.0 * UC;
-    const TWELVE_UC: f64 = 12.0 * UC;
-    const TWELVE_UC2: f64 = 12.0 * UC * UC;
-    const TWENTYFOUR_UC: f64 = 24.0 * UC;
-    const TOL: f64 = 1e-14;
     let mut t = t0;
     let mut first = true;
     for _ in 0..64 {

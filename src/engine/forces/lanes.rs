@@ -218,13 +218,7 @@ struct Outputs {
     quiet: u32,
 }
 
-const SIX_UC2: f64 = 6.0 * UC * UC;
-const FOUR_UC: f64 = 4.0 * UC;
-const TWELVE_UC: f64 = 12.0 * UC;
-const TWELVE_UC2: f64 = 12.0 * UC * UC;
-const TWENTYFOUR_UC: f64 = 24.0 * UC;
-/// `jkr::newton_t`'s stop tolerance.
-const TOL: f64 = 1e-14;
+use crate::contact::jkr::solver::{FOUR_UC, SIX_UC2, TOL, TWELVE_UC, TWELVE_UC2, TWENTYFOUR_UC};
 
 /// One step of `jkr::newton_t` on h(t) in every lane (Halley where `first` and its basin test
 /// pass, else Newton), branch-free. Returns (next t, stop test passed, next t > 0).
@@ -429,24 +423,8 @@ unsafe fn prefetch<N: NormalModel, D: DampingModel, Tw: TwistingModel>(
 ///
 /// # Safety
 /// As [`super::pair`] for every pair of the range; [`available`] and [`supported`] are true.
-pub(super) unsafe fn run_pairs<
-    N: NormalModel,
-    D: DampingModel,
-    Tw: TwistingModel,
-    T: Tangential,
-    S: Sink,
->(
-    v: &Views<'_, N, D, Tw>,
-    start: usize,
-    end: usize,
-    tot: &mut StepTotals,
-    sink: &mut S,
-) {
-    run_pairs_avx2::<N, D, Tw, T, S>(v, start, end, tot, sink)
-}
-
 #[target_feature(enable = "avx2")]
-unsafe fn run_pairs_avx2<
+pub(super) unsafe fn run_pairs<
     N: NormalModel,
     D: DampingModel,
     Tw: TwistingModel,
