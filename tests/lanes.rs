@@ -2,7 +2,9 @@
 //! scalar kernel's bits: positions, velocities, spins, orientations, contact events, every
 //! energy channel and the stored energies, on a stirred full-Wada ball with breaks, new
 //! contacts and readjustments of every spring; with the force detach rule; without damping;
-//! with two pair types; booked, unbooked and with lazy stored energies; serial and on 2 threads.
+//! with two pair types; booked, unbooked and with lazy stored energies; serial and on 2 threads;
+//! and the same for the LAMMPS-family model (mindlin, sds, marshall: caps in lanes, damped
+//! springs).
 //! (The crosscheck and threads suites run with the kernel on, its default, and compare against
 //! recordings made by the scalar kernel.)
 
@@ -13,6 +15,11 @@ use dustmd::contact::{ContactModel, Damping, Detach, JkrNormal, Normal};
 use dustmd::engine::forces::{lanes, KernelChoice};
 use dustmd::engine::simulation::{Backend, RunOptions, Simulation};
 use dustmd::experiment::bench::effect_configs;
+
+/// The LAMMPS-family model of `dustmd bench --vs-lammps` (JKR, mindlin, sds, marshall).
+fn lammps() -> ContactModel {
+    dustmd::preset::lammps_silica().model()
+}
 
 /// The full Wada/Seizinger model of `dustmd bench` (row 4).
 fn wada() -> ContactModel {
@@ -102,13 +109,6 @@ fn check(s: &Setup, what: &str) {
         b.last.active
     );
     assert_eq!(a.last.lane_contacts, 0, "{what}");
-    // most contacts of the stirred ball are quiet (no readjustment) in a step
-    assert!(
-        b.last.lane_contacts as f64 > 0.5 * b.last.active as f64,
-        "{what}: {} of {} in lanes",
-        b.last.lane_contacts,
-        b.last.active
-    );
     // the run took the rare paths the lanes hand to the scalar code
     assert!(a.contacts_made > 0 && a.contacts_broken > 0, "{what}");
     if s.kernel != KernelChoice::Unbooked {
@@ -160,9 +160,22 @@ fn check(s: &Setup, what: &str) {
         bits(&a.contacts.history.twist) == bits(&b.contacts.history.twist),
         "{what}: twists differ"
     );
+    let vbits = |v: &[nalgebra::Vector3<f64>]| common::bits(v);
+    assert!(
+        vbits(&a.contacts.history.sliding) == vbits(&b.contacts.history.sliding)
+            && vbits(&a.contacts.history.rolling) == vbits(&b.contacts.history.rolling),
+        "{what}: sliding or rolling displacements differ"
+    );
     if s.kernel == KernelChoice::Unbooked {
         assert_eq!(b.dissipated, Dissipation::ZERO, "{what}");
     }
+    // most contacts of the stirred ball are quiet (no readjustment, no cap) in a step
+    assert!(
+        b.last.lane_contacts as f64 > 0.5 * b.last.active as f64,
+        "{what}: {} of {} in lanes",
+        b.last.lane_contacts,
+        b.last.active
+    );
 }
 
 #[test]
@@ -209,5 +222,41 @@ fn lane_kernel_gives_the_scalar_bits_on_two_threads() {
         let mut s = Setup::new(wada());
         s.backend = Backend::Team;
         check(&s, "wada, 2 threads");
+    });
+}
+
+#[test]
+fn lane_kernel_gives_the_scalar_bits_for_the_lammps_family() {
+    // about 2 in 5 sliding springs of the stirred ball are at their cap in a step (μ_s F_n,crit
+    // over k_t a: ~1e-11 m), and the caps run in lanes: a wrong reset changes the bits
+    check(&Setup::new(lammps()), "lammps (mindlin, sds, marshall)");
+    let mut m = lammps();
+    m.damping = Damping::Viscoelastic(dustmd::contact::ViscoelasticDamping { eta: 24.05 });
+    if let Some(dustmd::contact::Sliding::Mindlin(ref mut ms)) = m.sliding {
+        ms.damping_ratio = 0.5;
+    }
+    if let Some(dustmd::contact::Rolling::Sds(ref mut r)) = m.rolling {
+        r.damping = 1e-8;
+    }
+    check(&Setup::new(m), "lammps, damped springs and normal");
+}
+
+#[test]
+fn lane_kernel_gives_the_scalar_bits_for_the_lammps_family_unbooked_two_types_two_threads() {
+    let mut s = Setup::new(lammps());
+    s.kernel = KernelChoice::Unbooked;
+    check(&s, "lammps unbooked");
+    let mut s = Setup::new(lammps());
+    s.two_types = true;
+    s.read_every = 37;
+    check(&s, "lammps, two materials, budget read every 37 steps");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut s = Setup::new(lammps());
+        s.backend = Backend::Team;
+        check(&s, "lammps, 2 threads");
     });
 }

@@ -61,6 +61,9 @@ pub trait TwistingModel: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// The law is the Wada twisting spring with the pair's `WadaConstants`, which the lane
     /// kernel (`engine::forces::lanes`) evaluates with the scalar code's bits.
     const LANE_WADA: bool = false;
+    /// The law is LAMMPS `twisting marshall` (coefficients from the mindlin slot), which the
+    /// lane kernel evaluates with the scalar code's bits.
+    const LANE_MARSHALL: bool = false;
 
     /// Read the spec from its `[model.twisting]` table (`kind` already matched).
     fn parse<R: SpecReader>(r: &R, material: &Material) -> Result<Self, R::Error>;

@@ -149,9 +149,9 @@ pub(crate) struct Endpoint {
     pub position: Vector3<f64>,
     pub velocity: Vector3<f64>,
     pub omega: Vector3<f64>,
-    /// Body → world rotation matrix.
-    pub rotation: Matrix3<f64>,
     pub radius: f64,
+    /// Body → world rotation matrix (the Wada family only; left as it is otherwise).
+    pub rotation: Matrix3<f64>,
 }
 
 /// Force and torques of one pair, written by the parallel path and gathered per particle.
@@ -468,7 +468,7 @@ fn run_pairs<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, 
 ) {
     let mut t = StepTotals::empty();
     #[cfg(target_arch = "x86_64")]
-    if T::LANES && v.lanes {
+    if T::LANES != LaneKind::None && v.lanes {
         // SAFETY: as below; `v.lanes` is set only where the CPU has AVX2 and the laws have
         // lane forms (`lanes::supported`)
         unsafe { lanes::run_pairs::<N, D, Tw, T, S>(v, start, end, &mut t, sink) };
@@ -1074,10 +1074,13 @@ impl Pass<'_> {
         let tang = TangentialKind::of(&views.plan, kernel == KernelChoice::Generic);
         #[cfg(target_arch = "x86_64")]
         {
-            views.lanes = !buffers.lanes_off
-                && tang == TangentialKind::Wada(3)
-                && lanes::available()
-                && lanes::supported(&views);
+            let family = match tang {
+                TangentialKind::Wada(3) => LaneKind::Wada,
+                TangentialKind::Lammps(3) => LaneKind::Lammps,
+                _ => LaneKind::None,
+            };
+            views.lanes =
+                !buffers.lanes_off && lanes::available() && lanes::supported(&views, family);
             if views.lanes {
                 let n = position.len();
                 let e = &mut buffers.endpoints;
@@ -1089,24 +1092,27 @@ impl Pass<'_> {
                             position: Vector3::zeros(),
                             velocity: Vector3::zeros(),
                             omega: Vector3::zeros(),
-                            rotation: Matrix3::zeros(),
                             radius: 0.0,
+                            rotation: Matrix3::zeros(),
                         },
                     );
                 }
                 let (out, rotation) = (Raw::new(e), &buffers.rotation);
+                let wada = family == LaneKind::Wada;
                 let fill = |range: std::ops::Range<usize>| {
                     for k in range {
-                        // SAFETY: k < n, and the ranges of the team's threads are disjoint
+                        // SAFETY: k < n, and the ranges of the team's threads are disjoint;
+                        // the rotations are full for the Wada family (`lanes::supported`)
                         unsafe {
-                            *out.at(k) = Endpoint {
-                                position: get(position, k),
-                                velocity: get(velocity, k),
-                                omega: get(omega, k),
-                                rotation: get(rotation, k),
-                                radius: get(radius, k),
+                            let e = out.at(k);
+                            e.position = get(position, k);
+                            e.velocity = get(velocity, k);
+                            e.omega = get(omega, k);
+                            e.radius = get(radius, k);
+                            if wada {
+                                e.rotation = get(rotation, k);
                             }
-                        };
+                        }
                     }
                 };
                 let team = if parallel && backend.uses_team() {
@@ -1429,6 +1435,16 @@ unsafe fn pair<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential
     }
 }
 
+/// Which family of the lane kernel ([`lanes`]) can run a compiled kernel's pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LaneKind {
+    None,
+    /// The full Wada slot set.
+    Wada,
+    /// The full LAMMPS slot set (mindlin, sds, marshall).
+    Lammps,
+}
+
 /// The tangential part of a compiled kernel.
 trait Tangential {
     /// Some tangential slot may be enabled (false: compiled out).
@@ -1443,8 +1459,9 @@ trait Tangential {
     /// for steps whose budget is not read; [`stored_energies`] sums them when it is). The
     /// per-contact spring energy is kept either way (a break books it).
     const STORE: bool = true;
-    /// The lane kernel ([`lanes`]) can run this kernel's pairs (the full Wada slot set).
-    const LANES: bool = false;
+    /// The lane kernel ([`lanes`]) family that can run this kernel's pairs (the full Wada and
+    /// LAMMPS slot sets).
+    const LANES: LaneKind = LaneKind::None;
     /// Some slot is enabled in this run.
     fn enabled(plan: &TangentialPlan) -> bool;
     /// The tangential slots of live pair k: adds forces/torques, fills `energy`.
@@ -1495,7 +1512,7 @@ impl<T: Tangential> Tangential for Unbooked<T> {
     const PLANNED: bool = T::PLANNED;
     const POINTERS: bool = T::POINTERS;
     const BOOK: bool = false;
-    const LANES: bool = T::LANES;
+    const LANES: LaneKind = T::LANES;
     #[inline(always)]
     fn enabled(plan: &TangentialPlan) -> bool {
         T::enabled(plan)
@@ -1524,7 +1541,7 @@ impl<T: Tangential> Tangential for Lazy<T> {
     const POINTERS: bool = T::POINTERS;
     const BOOK: bool = T::BOOK;
     const STORE: bool = false;
-    const LANES: bool = T::LANES;
+    const LANES: LaneKind = T::LANES;
     #[inline(always)]
     fn enabled(plan: &TangentialPlan) -> bool {
         T::enabled(plan)
@@ -1587,7 +1604,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Wada<S, R, T> {
     const ANY: bool = true;
     const PLANNED: bool = false;
     const POINTERS: bool = S || R;
-    const LANES: bool = S && R && T;
+    const LANES: LaneKind = if S && R && T {
+        LaneKind::Wada
+    } else {
+        LaneKind::None
+    };
     #[inline(always)]
     fn enabled(_: &TangentialPlan) -> bool {
         true
@@ -1643,6 +1664,11 @@ impl<const S: bool, const R: bool, const T: bool> Tangential for Lammps<S, R, T>
     const ANY: bool = true;
     const PLANNED: bool = false;
     const POINTERS: bool = false;
+    const LANES: LaneKind = if S && R && T {
+        LaneKind::Lammps
+    } else {
+        LaneKind::None
+    };
     #[inline(always)]
     fn enabled(_: &TangentialPlan) -> bool {
         true

@@ -367,8 +367,9 @@ impl Simulation {
 
     /// Switch the lane kernel (`engine::forces::lanes`: blocks of 4 contacts in AVX2 registers,
     /// the same bits as the scalar kernel) on or off for the following steps. On by default;
-    /// it runs only where the CPU has AVX2 and the model has a lane form (the full Wada model
-    /// with a JKR normal law), and `DUSTMD_LANES=0` switches it off for the whole process.
+    /// it runs only where the CPU has AVX2 and the model has a lane form (a JKR normal law with
+    /// the full Wada slot set, or with LAMMPS mindlin + sds + marshall), and `DUSTMD_LANES=0`
+    /// switches it off for the whole process.
     pub fn set_lane_kernel(&mut self, on: bool) {
         self.buffers.lanes_off = !on;
     }

@@ -44,6 +44,13 @@ pub struct VsLammps {
     pub ceiling_two_runs: f64,
     /// dustmd 2 threads / ceiling.
     pub fraction_of_ceiling: f64,
+    /// dustmd, 1 thread, booked, with the lane kernel switched off (the scalar kernel)
+    /// (monomer-steps/s).
+    pub dustmd_1_thread_lanes_off: f64,
+    /// dustmd 1 thread (lanes on, where the CPU has them) / lanes off.
+    pub lanes_on_over_off: f64,
+    /// Live contacts of the last step evaluated in lanes, of `contacts`.
+    pub lane_contacts: u32,
     /// LAMMPS version line.
     pub lammps_version: String,
 }
@@ -104,8 +111,11 @@ pub fn scene(steps: u64) -> Result<Scene> {
     })
 }
 
-fn engine_rate(sc: &Scene, steps: u64, parallel: bool) -> Result<(f64, u32, usize)> {
-    engine_rate_with(sc, steps, parallel, KernelChoice::Specialized)
+/// (monomer-steps/s, live contacts, of them in lanes, monomers) of the last step.
+type Rate = (f64, u32, u32, usize);
+
+fn engine_rate(sc: &Scene, steps: u64, parallel: bool) -> Result<Rate> {
+    engine_rate_with(sc, steps, parallel, KernelChoice::Specialized, true)
 }
 
 fn engine_rate_with(
@@ -113,7 +123,8 @@ fn engine_rate_with(
     steps: u64,
     parallel: bool,
     kernel: KernelChoice,
-) -> Result<(f64, u32, usize)> {
+    lanes: bool,
+) -> Result<Rate> {
     let mut sim = Simulation::new(
         sc.build_system(),
         RunOptions {
@@ -123,11 +134,17 @@ fn engine_rate_with(
             kernel,
         },
     )?;
+    sim.set_lane_kernel(lanes);
     let t0 = Instant::now();
     sim.advance(steps)?;
     let t = t0.elapsed().as_secs_f64();
     let n = sim.system.particles.len();
-    Ok((n as f64 * steps as f64 / t, sim.last.active, n))
+    Ok((
+        n as f64 * steps as f64 / t,
+        sim.last.active,
+        sim.last.lane_contacts,
+        n,
+    ))
 }
 
 fn loop_time(log: &str) -> Option<f64> {
@@ -192,12 +209,12 @@ pub fn vs_lammps(steps: u64, rounds: usize, progress: &mut dyn FnMut(&str)) -> R
         .num_threads(2)
         .build()
         .map_err(|e| Error::param("threads", e.to_string(), "2"))?;
-    let (mut lammps, mut one, mut unbooked, mut ceiling, mut two) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut contacts, mut n, mut version) = (0, 0, String::new());
+    let (mut lammps, mut one, mut unbooked, mut ceiling, mut two, mut scalar) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut contacts, mut in_lanes, mut n, mut version) = (0, 0, 0, String::new());
     for round in 0..rounds.max(1) {
         progress(&format!(
-            "vs-lammps: round {}/{}: lmp, dustmd (1 thread, unbooked, two at once, 2 threads)",
+            "vs-lammps: round {}/{}: lmp, dustmd (1 thread, lanes off, unbooked, two at once, 2 threads)",
             round + 1,
             rounds.max(1)
         ));
@@ -217,10 +234,13 @@ pub fn vs_lammps(steps: u64, rounds: usize, progress: &mut dyn FnMut(&str)) -> R
             )
         })?;
         version = run.version.banner.clone();
-        let (r, c, m) = engine_rate(&sc, steps, false)?;
-        (one, contacts, n) = (one.max(r), c, m);
+        let (r, c, l, m) = engine_rate(&sc, steps, false)?;
+        (one, contacts, in_lanes, n) = (one.max(r), c, l, m);
         lammps = lammps.max(n as f64 * steps as f64 / lt);
-        unbooked = unbooked.max(engine_rate_with(&sc, steps, false, KernelChoice::Unbooked)?.0);
+        let off = engine_rate_with(&sc, steps, false, KernelChoice::Specialized, false)?;
+        scalar = scalar.max(off.0);
+        unbooked =
+            unbooked.max(engine_rate_with(&sc, steps, false, KernelChoice::Unbooked, true)?.0);
         // the machine's ceiling: two independent single-thread runs at the same time
         let (r1, r2) = std::thread::scope(|s| {
             let h1 = s.spawn(|| engine_rate(&sc, steps, false));
@@ -246,21 +266,35 @@ pub fn vs_lammps(steps: u64, rounds: usize, progress: &mut dyn FnMut(&str)) -> R
         dustmd_2_threads: two,
         ceiling_two_runs: ceiling,
         fraction_of_ceiling: two / ceiling,
+        dustmd_1_thread_lanes_off: scalar,
+        lanes_on_over_off: one / scalar,
+        lane_contacts: in_lanes,
         lammps_version: version,
     })
 }
 
 /// Text report.
 pub fn table(r: &VsLammps) -> String {
+    let lanes = if crate::engine::forces::lanes::available() {
+        format!(
+            "{} of {} contacts in lanes in the last step",
+            r.lane_contacts, r.contacts
+        )
+    } else {
+        "this CPU has no AVX2, or DUSTMD_LANES=0: the scalar kernel ran".to_string()
+    };
     format!(
         "scene: two hcp lattice aggregates from one LAMMPS data file (read by both codes), {} monomers, {} contacts, JKR + mindlin + sds + marshall, dt {:.0e} s, {} steps each side, fastest of {} alternating rounds\n\
-         {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s  ({})\n{:<34} {:>14.2}\n\
-         {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.2}\n\
-         {:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.4e} monomer-steps/s\n{:<34} {:>14.3}\n",
+         {:<38} {:>14.4e} monomer-steps/s  ({})\n{:<38} {:>14.4e} monomer-steps/s  ({})\n{:<38} {:>14.2}\n\
+         {:<38} {:>14.4e} monomer-steps/s\n{:<38} {:>14.2}\n\
+         {:<38} {:>14.4e} monomer-steps/s\n{:<38} {:>14.2}\n\
+         {:<38} {:>14.4e} monomer-steps/s\n{:<38} {:>14.4e} monomer-steps/s\n{:<38} {:>14.3}\n",
         r.monomers, r.contacts, r.dt, r.steps, r.rounds,
-        "dustmd, 1 thread", r.dustmd_1_thread,
+        "dustmd, 1 thread", r.dustmd_1_thread, lanes,
         "lmp, serial (Loop time)", r.lammps_serial, r.lammps_version,
         "ratio dustmd / lmp", r.ratio_vs_lammps,
+        "dustmd, 1 thread, lanes off", r.dustmd_1_thread_lanes_off,
+        "lanes on / off, 1 thread", r.lanes_on_over_off,
         "dustmd, 1 thread, no energy booking", r.dustmd_1_thread_unbooked,
         "ratio (no energy booking) / lmp", r.ratio_unbooked_vs_lammps,
         "dustmd, 2 threads", r.dustmd_2_threads,

@@ -24,6 +24,7 @@ impl TwistingModel for MarshallTwisting {
     const KIND: &'static str = "marshall";
     const FAMILY: TwistFamily = TwistFamily::Lammps;
     const NEEDS_PREVIOUS_RADIUS: bool = true;
+    const LANE_MARSHALL: bool = true;
 
     fn parse<R: SpecReader>(r: &R, _material: &Material) -> Result<Self, R::Error> {
         r.known(&["kind"])?;

@@ -94,6 +94,23 @@ impl F4 {
         unsafe { F4(_mm256_cmp_pd::<_CMP_LE_OQ>(self.0, o.0)) }
     }
 
+    /// Mask of `self != o` (true where either is NaN, as the scalar `!=`).
+    #[inline(always)]
+    pub fn ne(self, o: F4) -> F4 {
+        // SAFETY: AVX as above
+        unsafe { F4(_mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, o.0)) }
+    }
+
+    /// The mask with every lane flipped.
+    #[inline(always)]
+    pub fn not(self) -> F4 {
+        // SAFETY: AVX as above
+        unsafe {
+            let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+            F4(_mm256_xor_pd(self.0, ones))
+        }
+    }
+
     /// Per lane: `a` where the mask `self` is set, else `b`.
     #[inline(always)]
     pub fn select(self, a: F4, b: F4) -> F4 {
@@ -227,6 +244,33 @@ impl V4 {
             x: self.x - o.x,
             y: self.y - o.y,
             z: self.z - o.z,
+        }
+    }
+    /// `self / s` per component (as nalgebra's vector / scalar: one division each).
+    #[inline(always)]
+    pub fn div(self, s: F4) -> V4 {
+        V4 {
+            x: self.x / s,
+            y: self.y / s,
+            z: self.z / s,
+        }
+    }
+    /// `−self` (sign flips, as nalgebra's negation).
+    #[inline(always)]
+    pub fn neg(self) -> V4 {
+        V4 {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+    /// Per lane: `a` where the mask `m` is set, else `b`.
+    #[inline(always)]
+    pub fn select(m: F4, a: V4, b: V4) -> V4 {
+        V4 {
+            x: m.select(a.x, b.x),
+            y: m.select(a.y, b.y),
+            z: m.select(a.z, b.z),
         }
     }
     /// The components as arrays (lane l of each in element l).
