@@ -4,7 +4,8 @@
 //! contacts and readjustments of every spring; with the force detach rule; without damping;
 //! with two pair types; booked, unbooked and with lazy stored energies; serial and on 2 threads;
 //! and the same for the LAMMPS-family model (mindlin, sds, marshall: caps in lanes, damped
-//! springs).
+//! springs). Last, the integrator's part of the LAMMPS-family speed-up: orientations are
+//! advanced only for a model that reads them.
 //! (The crosscheck and threads suites run with the kernel on, its default, and compare against
 //! recordings made by the scalar kernel.)
 
@@ -259,4 +260,44 @@ fn lane_kernel_gives_the_scalar_bits_for_the_lammps_family_unbooked_two_types_tw
         s.backend = Backend::Team;
         check(&s, "lammps, 2 threads");
     });
+}
+
+#[test]
+fn orientations_are_advanced_only_for_a_model_that_reads_them() {
+    // the LAMMPS-family laws never read the orientation: it keeps its initial value (the
+    // integrator skips the quaternion update); the Wada pointers do: it turns
+    for (model, reads) in [(lammps(), false), (wada(), true)] {
+        let mut sys = common::ball_of_materials(&model, 3e-6, 0);
+        common::stir(&mut sys, 3);
+        assert_eq!(sys.reads_orientations(), reads);
+        let start = sys.particles.orientation.clone();
+        let mut sim = Simulation::new(
+            sys,
+            RunOptions {
+                dt: 5e-11,
+                skin: Some(2e-9),
+                backend: Backend::Serial,
+                kernel: KernelChoice::Specialized,
+            },
+        )
+        .unwrap();
+        sim.advance(50).unwrap();
+        let turned = sim
+            .system
+            .particles
+            .orientation
+            .iter()
+            .zip(&start)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            sim.system.particles.omega.iter().any(|w| w.norm() > 0.0),
+            "the stirred ball spins"
+        );
+        if reads {
+            assert!(turned > 0, "wada: no orientation advanced");
+        } else {
+            assert_eq!(turned, 0, "lammps: orientations advanced");
+        }
+    }
 }

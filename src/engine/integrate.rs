@@ -23,13 +23,14 @@ fn drift_one(
     inertia: f64,
     prescribed: bool,
     dt: f64,
+    orientations: bool,
 ) {
     if !prescribed {
         *v += f * (0.5 * dt / mass);
         *w += t * (0.5 * dt / inertia);
     }
     *x += *v * dt;
-    if w.x != 0.0 || w.y != 0.0 || w.z != 0.0 {
+    if orientations && (w.x != 0.0 || w.y != 0.0 || w.z != 0.0) {
         let rot = rotation_from_scaled_axis(*w * dt);
         *q = UnitQuaternion::new_normalize((rot * *q).into_inner());
     }
@@ -96,6 +97,7 @@ fn first_half_range(
     prescribed: &[bool],
     reference: Option<&[Vector3<f64>]>,
     dt: f64,
+    orientations: bool,
 ) -> HalfStepCheck {
     let mut max_d2 = 0.0f64;
     let mut bad = 0.0;
@@ -111,6 +113,7 @@ fn first_half_range(
             inertia[l],
             prescribed[l],
             dt,
+            orientations,
         );
         bad += nonfinite(&xs[l]);
         if let Some(r) = reference {
@@ -128,17 +131,20 @@ fn first_half_range(
 
 /// First half: `v += ½dt f/m`, `ω += ½dt τ/I`, `x += dt v`, `q ← exp(ω dt) q`.
 pub fn first_half(p: &mut Particles, dt: f64, parallel: bool) {
-    first_half_checked(p, dt, parallel, None);
+    first_half_checked(p, dt, parallel, None, true);
 }
 
 /// [`first_half`], also returning the largest squared displacement from `reference` (one
 /// position per particle; the neighbour list's build positions) and whether every new position
-/// is finite, computed in the same pass.
+/// is finite, computed in the same pass. The orientations are advanced only when
+/// `orientations` (a model whose laws read them: `System::reads_orientations`); else they keep
+/// their values.
 pub fn first_half_checked(
     p: &mut Particles,
     dt: f64,
     parallel: bool,
     reference: Option<&[Vector3<f64>]>,
+    orientations: bool,
 ) -> HalfStepCheck {
     let n = p.len();
     let reference = reference.filter(|r| r.len() == n);
@@ -165,6 +171,7 @@ pub fn first_half_checked(
                     &prescribed[r.clone()],
                     reference.map(|x| &x[r]),
                     dt,
+                    orientations,
                 )
             })
             .reduce(
@@ -187,6 +194,7 @@ pub fn first_half_checked(
             prescribed,
             reference,
             dt,
+            orientations,
         )
     }
 }
@@ -290,6 +298,7 @@ pub fn first_half_checked_team(
     p: &mut Particles,
     dt: f64,
     reference: Option<&[Vector3<f64>]>,
+    orientations: bool,
     team: &mut crate::engine::team::Team,
 ) -> HalfStepCheck {
     let n = p.len();
@@ -327,6 +336,7 @@ pub fn first_half_checked_team(
                 &prescribed[rg.clone()],
                 reference.map(|x| &x[rg.clone()]),
                 dt,
+                orientations,
             )
         };
         // SAFETY: entry r is written by range r only

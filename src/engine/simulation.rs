@@ -254,12 +254,14 @@ impl Simulation {
         let reference = self.neighbors.reference();
         let built = reference.len() == n;
         // the integrator shares the force pass's thread team when there is one (same bits)
+        let orientations = self.system.reads_orientations();
         let team = self.buffers.team(self.backend);
         let drift = match team {
             Some(team) => integrate::first_half_checked_team(
                 &mut self.system.particles,
                 dt,
                 Some(reference),
+                orientations,
                 team,
             ),
             None => integrate::first_half_checked(
@@ -267,6 +269,7 @@ impl Simulation {
                 dt,
                 self.backend.is_parallel(),
                 Some(reference),
+                orientations,
             ),
         };
         self.step += 1;

@@ -14,7 +14,8 @@ pub struct Particles {
     pub velocity: Vec<Vector3<f64>>,
     /// Angular velocity ω (rad/s).
     pub omega: Vec<Vector3<f64>>,
-    /// Orientation, body → world.
+    /// Orientation, body → world: advanced only when the model reads it (Wada contact pointers,
+    /// [`System::reads_orientations`]); otherwise it keeps its initial value.
     pub orientation: Vec<UnitQuaternion<f64>>,
     /// Total force of the current step (N).
     pub force: Vec<Vector3<f64>>,
@@ -149,6 +150,14 @@ pub struct System {
 }
 
 impl System {
+    /// True when some law of the model reads the particles' orientations (the Wada contact
+    /// pointers of sliding or rolling); otherwise the integrator leaves them as they are (an
+    /// effect the model leaves out costs nothing).
+    pub fn reads_orientations(&self) -> bool {
+        let plan = crate::contact::kernel::TangentialPlan::new(&self.model.spec);
+        plan.wada.sliding || plan.wada.rolling
+    }
+
     /// Build the system and its pair table.
     pub fn new(
         materials: Vec<Material>,

@@ -142,10 +142,17 @@ fn spring(xi0: V4, n: V4, v: V4, dt: F4, k: F4, k_prev: F4, gamma: F4, f_crit: F
     let trial = xi1.scale(-k).sub(v.scale(gamma));
     let mag = trial.norm_squared().sqrt();
     let capped = mag.gt(f_crit);
-    let dir = trial.div(mag);
-    let reset = dir.scale(f_crit).add(v.scale(gamma)).neg().div(k);
-    let force = V4::select(capped, trial.scale(f_crit / mag), trial);
-    let xin = V4::select(capped, reset, xi1);
+    // (the divisions of the reset only where some lane is at its cap)
+    let (force, xin) = if capped.bits() == 0 {
+        (trial, xi1)
+    } else {
+        let dir = trial.div(mag);
+        let reset = dir.scale(f_crit).add(v.scale(gamma)).neg().div(k);
+        (
+            V4::select(capped, trial.scale(f_crit / mag), trial),
+            V4::select(capped, reset, xi1),
+        )
+    };
     let cap_loss = s(0.5) * k * xi1.sub(xin).dot(xi_p.add(xin));
     let damper = force.add(xin.scale(k));
     let damp_loss = -damper.dot(v) * dt;
@@ -347,8 +354,14 @@ impl Family for LammpsLanes {
         let sign = rate
             .gt(zero)
             .select(s(1.0), rate.lt(zero).select(s(-1.0), zero));
-        let torque = twist_capped.select(-m_crit * sign, trial);
-        let phin = twist_capped.select((m_crit * sign - gamma_t * rate) / kt, phi1);
+        let (torque, phin) = if twist_capped.bits() == 0 {
+            (trial, phi1)
+        } else {
+            (
+                twist_capped.select(-m_crit * sign, trial),
+                twist_capped.select((m_crit * sign - gamma_t * rate) / kt, phi1),
+            )
+        };
         let m_twist = n.scale(torque);
         torque_i = torque_i.add(m_twist);
         torque_j = torque_j.sub(m_twist);
