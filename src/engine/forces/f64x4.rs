@@ -41,6 +41,25 @@ impl F4 {
         unsafe { F4(_mm256_loadu_pd(a.as_ptr())) }
     }
 
+    /// Lanes 0..4 from four consecutive f64 at `p`.
+    ///
+    /// # Safety
+    /// `p..p + 4` is readable.
+    #[inline(always)]
+    pub unsafe fn load_ptr(p: *const f64) -> F4 {
+        F4(_mm256_loadu_pd(p))
+    }
+
+    /// Lanes 0..3 from three consecutive f64 at `p`, lane 3 zero (a masked load: nothing is
+    /// read beyond the three).
+    ///
+    /// # Safety
+    /// `p..p + 3` is readable.
+    #[inline(always)]
+    pub unsafe fn load3_ptr(p: *const f64) -> F4 {
+        F4(_mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1)))
+    }
+
     /// Lanes 0..4 into an array.
     #[inline(always)]
     pub fn store(self, a: &mut [f64; 4]) {
@@ -145,6 +164,26 @@ impl F4 {
                 m(0),
             )))
         }
+    }
+}
+
+/// The 4 × 4 transpose: lane l of output c is lane c of input row l (rows of four consecutive
+/// values of four records become one register per field).
+#[inline(always)]
+pub(super) fn transpose(rows: [F4; 4]) -> [F4; 4] {
+    // SAFETY: AVX as above
+    unsafe {
+        let [r0, r1, r2, r3] = rows.map(|r| r.0);
+        let t0 = _mm256_unpacklo_pd(r0, r1);
+        let t1 = _mm256_unpackhi_pd(r0, r1);
+        let t2 = _mm256_unpacklo_pd(r2, r3);
+        let t3 = _mm256_unpackhi_pd(r2, r3);
+        [
+            F4(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+            F4(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+            F4(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+            F4(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+        ]
     }
 }
 

@@ -26,8 +26,8 @@
 //! sliding, rolling, twisting and stiffness-change sums where the scalar code adds +0.0, which
 //! cannot change a sum that starts at +0.0.
 
-use super::f64x4::{F4, V4};
-use super::{get, pair, LaneKind, Sink, StepTotals, Tangential, Views};
+use super::f64x4::{transpose, F4, V4};
+use super::{get, pair, Endpoint, LaneKind, Sink, StepTotals, Tangential, Views};
 use crate::channel::Channel;
 use crate::contact::damping::DampingModel;
 use crate::contact::jkr::U_BREAK as UC;
@@ -357,6 +357,67 @@ fn vector_of(a: &[[f64; 4]; 3], l: usize) -> Vector3<f64> {
     Vector3::new(a[0][l], a[1][l], a[2][l])
 }
 
+// (the record layout the transposed loads below read: f64 0–2 position, 3–5 velocity, 6–8 spin,
+// 9 radius, 10–18 rotation)
+const _: () = assert!(
+    std::mem::offset_of!(Endpoint, velocity) == 24
+        && std::mem::offset_of!(Endpoint, omega) == 48
+        && std::mem::offset_of!(Endpoint, radius) == 72
+        && std::mem::size_of::<Endpoint>() == 152
+);
+
+/// Position, velocity, spin and radius of four particles, transposed from their records
+/// (three loads of four values per record: copies, so the same bits as a field-by-field gather).
+struct EndpointLanes {
+    position: V4,
+    velocity: V4,
+    omega: V4,
+    radius: F4,
+}
+
+impl EndpointLanes {
+    /// # Safety
+    /// Every `p` indexes `endpoints`.
+    #[inline(always)]
+    unsafe fn of(endpoints: &[Endpoint], p: &[usize; 4]) -> EndpointLanes {
+        // SAFETY (every closure): values 0..12 of a record are in it (152 bytes)
+        let base = p.map(|p| unsafe { endpoints.as_ptr().add(p) } as *const f64);
+        let a = transpose(base.map(|b| unsafe { F4::load_ptr(b) }));
+        let b = transpose(base.map(|b| unsafe { F4::load_ptr(b.add(4)) }));
+        let c = transpose(base.map(|b| unsafe { F4::load_ptr(b.add(8)) }));
+        EndpointLanes {
+            position: V4 {
+                x: a[0],
+                y: a[1],
+                z: a[2],
+            },
+            velocity: V4 {
+                x: a[3],
+                y: b[0],
+                z: b[1],
+            },
+            omega: V4 {
+                x: b[2],
+                y: b[3],
+                z: c[0],
+            },
+            radius: c[1],
+        }
+    }
+}
+
+/// Four consecutive 3-vectors (a per-pair history of pairs k..k + 4) in lanes.
+///
+/// # Safety
+/// `p..p + 4` is readable.
+#[inline(always)]
+unsafe fn vectors_at(p: *const Vector3<f64>) -> V4 {
+    // SAFETY (closure): three values per vector, each in the array (masked loads)
+    let [x, y, z, _] =
+        transpose([0, 1, 2, 3].map(|l| unsafe { F4::load3_ptr(p.add(l) as *const f64) }));
+    V4 { x, y, z }
+}
+
 // ---- the block loop, shared by the families ----
 
 /// A family of contact models with a lane form.
@@ -605,14 +666,18 @@ impl WadaLanes {
         let solver = [0, 1, 2, 3].map(|l| unsafe { *v.solver.at(k + l) });
         let e = |p: usize| unsafe { &*v.endpoints.as_ptr().add(p) };
         let (ei, ej) = ([0, 1, 2, 3].map(|l| e(i[l])), [0, 1, 2, 3].map(|l| e(j[l])));
+        let (li, lj) = (
+            EndpointLanes::of(v.endpoints, i),
+            EndpointLanes::of(v.endpoints, j),
+        );
         WadaInputs {
-            dvec: V4::gather(|l| ei[l].position - ej[l].position),
-            rel_velocity: V4::gather(|l| ei[l].velocity - ej[l].velocity),
-            rel_omega: V4::gather(|l| ei[l].omega - ej[l].omega),
+            dvec: li.position.sub(lj.position),
+            rel_velocity: li.velocity.sub(lj.velocity),
+            rel_omega: li.omega.sub(lj.omega),
             n_i: V4::gather(|l| ei[l].rotation * unsafe { *v.pointer_i.at(k + l) }),
             n_j: V4::gather(|l| ej[l].rotation * unsafe { *v.pointer_j.at(k + l) }),
-            radius_i: F4::gather(|l| ei[l].radius),
-            radius_j: F4::gather(|l| ej[l].radius),
+            radius_i: li.radius,
+            radius_j: lj.radius,
             u_prev: F4::gather(|l| solver[l][0]),
             u_prev2: F4::gather(|l| solver[l][1]),
             twist: F4::gather(|l| unsafe { *v.twist.at(k + l) }),

@@ -16,7 +16,10 @@
 
 use super::super::f64x4::{F4, V4};
 use super::super::{Sink, StepTotals, Tangential, Views};
-use super::{normal_block, vector_of, Family, NormalConsts, NormalOut, NormalScalars};
+use super::{
+    normal_block, vector_of, vectors_at, EndpointLanes, Family, NormalConsts, NormalOut,
+    NormalScalars,
+};
 use crate::channel::Channel;
 use crate::contact::damping::DampingModel;
 use crate::contact::normal::NormalModel;
@@ -182,20 +185,22 @@ impl LammpsLanes {
     ) -> Inputs {
         // SAFETY (every closure): as the caller's
         let solver = [0, 1, 2, 3].map(|l| unsafe { *v.solver.at(k + l) });
-        let e = |p: usize| unsafe { &*v.endpoints.as_ptr().add(p) };
-        let (ei, ej) = ([0, 1, 2, 3].map(|l| e(i[l])), [0, 1, 2, 3].map(|l| e(j[l])));
+        let (ei, ej) = (
+            EndpointLanes::of(v.endpoints, i),
+            EndpointLanes::of(v.endpoints, j),
+        );
         Inputs {
-            dvec: V4::gather(|l| ei[l].position - ej[l].position),
-            rel_velocity: V4::gather(|l| ei[l].velocity - ej[l].velocity),
-            omega_i: V4::gather(|l| ei[l].omega),
-            omega_j: V4::gather(|l| ej[l].omega),
-            radius_i: F4::gather(|l| ei[l].radius),
-            radius_j: F4::gather(|l| ej[l].radius),
+            dvec: ei.position.sub(ej.position),
+            rel_velocity: ei.velocity.sub(ej.velocity),
+            omega_i: ei.omega,
+            omega_j: ej.omega,
+            radius_i: ei.radius,
+            radius_j: ej.radius,
             u_prev: F4::gather(|l| solver[l][0]),
             u_prev2: F4::gather(|l| solver[l][1]),
-            sliding: V4::gather(|l| unsafe { *v.sliding.at(k + l) }),
-            rolling: V4::gather(|l| unsafe { *v.rolling.at(k + l) }),
-            twist: F4::gather(|l| unsafe { *v.twist.at(k + l) }),
+            sliding: vectors_at(v.sliding.at(k)),
+            rolling: vectors_at(v.rolling.at(k)),
+            twist: F4::load_ptr(v.twist.at(k)),
         }
     }
 }
