@@ -30,8 +30,6 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
-mod f64x4;
-#[cfg(target_arch = "x86_64")]
 pub mod lanes;
 
 /// Pairs per work chunk (fixed: the summation order must not depend on the thread count).
@@ -676,6 +674,21 @@ impl OwnerRanges {
             vec_bytes(&self.ranges) + vec_bytes(&self.mode),
             vec_bytes(&self.home) + vec_bytes(&self.split_list),
         )
+    }
+}
+
+impl ForceBuffers {
+    /// The lane kernels run (not switched off for this simulation, and the CPU has AVX2 and
+    /// `DUSTMD_LANES` does not forbid them).
+    pub(crate) fn lanes_on(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            !self.lanes_off && lanes::available()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
     }
 }
 

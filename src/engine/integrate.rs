@@ -3,6 +3,8 @@
 //! `simulation` — contact update and forces at x(t+dt) with the half-step velocities, then the
 //! second half kick. Prescribed particles are moved with their velocity and ω, never kicked.
 
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 use crate::engine::system::Particles;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
@@ -98,7 +100,32 @@ fn first_half_range(
     reference: Option<&[Vector3<f64>]>,
     dt: f64,
     orientations: bool,
+    lanes: bool,
 ) -> HalfStepCheck {
+    // (the lanes pay off through the quaternion update; kick and drift alone are as fast per
+    // particle: measured, benches/abtime.sh row 9)
+    #[cfg(target_arch = "x86_64")]
+    if lanes && orientations {
+        // SAFETY: `lanes` only where the CPU has AVX2 (`forces::lanes::available`); the slices
+        // have one length (the callers' ranges)
+        return unsafe {
+            lanes::first_half_range(
+                xs,
+                vs,
+                ws,
+                qs,
+                p_force,
+                p_torque,
+                mass,
+                inertia,
+                prescribed,
+                reference,
+                dt,
+                orientations,
+            )
+        };
+    }
+    let _ = lanes;
     let mut max_d2 = 0.0f64;
     let mut bad = 0.0;
     for l in 0..xs.len() {
@@ -131,20 +158,22 @@ fn first_half_range(
 
 /// First half: `v += ½dt f/m`, `ω += ½dt τ/I`, `x += dt v`, `q ← exp(ω dt) q`.
 pub fn first_half(p: &mut Particles, dt: f64, parallel: bool) {
-    first_half_checked(p, dt, parallel, None, true);
+    first_half_checked(p, dt, parallel, None, true, false);
 }
 
 /// [`first_half`], also returning the largest squared displacement from `reference` (one
 /// position per particle; the neighbour list's build positions) and whether every new position
 /// is finite, computed in the same pass. The orientations are advanced only when
 /// `orientations` (a model whose laws read them: `System::reads_orientations`); else they keep
-/// their values.
+/// their values. `lanes`: four particles at a time in AVX2 lanes (`integrate::lanes`, the same
+/// bits; only where the CPU has AVX2).
 pub fn first_half_checked(
     p: &mut Particles,
     dt: f64,
     parallel: bool,
     reference: Option<&[Vector3<f64>]>,
     orientations: bool,
+    lanes: bool,
 ) -> HalfStepCheck {
     let n = p.len();
     let reference = reference.filter(|r| r.len() == n);
@@ -172,6 +201,7 @@ pub fn first_half_checked(
                     reference.map(|x| &x[r]),
                     dt,
                     orientations,
+                    lanes,
                 )
             })
             .reduce(
@@ -195,6 +225,7 @@ pub fn first_half_checked(
             reference,
             dt,
             orientations,
+            lanes,
         )
     }
 }
@@ -299,6 +330,7 @@ pub fn first_half_checked_team(
     dt: f64,
     reference: Option<&[Vector3<f64>]>,
     orientations: bool,
+    lanes: bool,
     team: &mut crate::engine::team::Team,
 ) -> HalfStepCheck {
     let n = p.len();
@@ -337,6 +369,7 @@ pub fn first_half_checked_team(
                 reference.map(|x| &x[rg.clone()]),
                 dt,
                 orientations,
+                lanes,
             )
         };
         // SAFETY: entry r is written by range r only

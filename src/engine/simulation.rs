@@ -255,6 +255,8 @@ impl Simulation {
         let built = reference.len() == n;
         // the integrator shares the force pass's thread team when there is one (same bits)
         let orientations = self.system.reads_orientations();
+        // (the integrator's lanes follow the lane kernel's switch)
+        let lanes = self.buffers.lanes_on();
         let team = self.buffers.team(self.backend);
         let drift = match team {
             Some(team) => integrate::first_half_checked_team(
@@ -262,6 +264,7 @@ impl Simulation {
                 dt,
                 Some(reference),
                 orientations,
+                lanes,
                 team,
             ),
             None => integrate::first_half_checked(
@@ -270,6 +273,7 @@ impl Simulation {
                 self.backend.is_parallel(),
                 Some(reference),
                 orientations,
+                lanes,
             ),
         };
         self.step += 1;

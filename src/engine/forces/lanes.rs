@@ -26,13 +26,13 @@
 //! sliding, rolling, twisting and stiffness-change sums where the scalar code adds +0.0, which
 //! cannot change a sum that starts at +0.0.
 
-use super::f64x4::{transpose, F4, V4};
 use super::{get, pair, Endpoint, LaneKind, Sink, StepTotals, Tangential, Views};
 use crate::channel::Channel;
 use crate::contact::damping::DampingModel;
 use crate::contact::jkr::U_BREAK as UC;
 use crate::contact::normal::NormalModel;
 use crate::contact::twisting::TwistingModel;
+use crate::engine::f64x4::{transpose, F4, V4};
 use nalgebra::Vector3;
 use std::sync::OnceLock;
 
@@ -412,10 +412,7 @@ impl EndpointLanes {
 /// `p..p + 4` is readable.
 #[inline(always)]
 unsafe fn vectors_at(p: *const Vector3<f64>) -> V4 {
-    // SAFETY (closure): three values per vector, each in the array (masked loads)
-    let [x, y, z, _] =
-        transpose([0, 1, 2, 3].map(|l| unsafe { F4::load3_ptr(p.add(l) as *const f64) }));
-    V4 { x, y, z }
+    V4::load_aos(p as *const f64)
 }
 
 // ---- the block loop, shared by the families ----

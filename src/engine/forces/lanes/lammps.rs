@@ -14,7 +14,6 @@
 //! ~1e-11 m), so the caps are not rare for this model. The set-up call (dt = 0) runs on the
 //! scalar kernel.
 
-use super::super::f64x4::{F4, V4};
 use super::super::{Sink, StepTotals, Tangential, Views};
 use super::{
     normal_block, vector_of, vectors_at, EndpointLanes, Family, NormalConsts, NormalOut,
@@ -25,6 +24,7 @@ use crate::contact::damping::DampingModel;
 use crate::contact::normal::NormalModel;
 use crate::contact::twisting::TwistingModel;
 use crate::contact::{Rolling, Sliding};
+use crate::engine::f64x4::{F4, V4};
 
 /// `EPSILON` of pair_granular.cpp (as `lammps_tangential`): the projection threshold.
 const FRAME_EPSILON: f64 = 1e-10;

@@ -1,17 +1,17 @@
-//! Four f64 lanes in one AVX2 register, for the lane kernel ([`super::lanes`]).
+//! Four f64 lanes in one AVX2 register, for the lane kernels (`forces::lanes`, `integrate::lanes`).
 //!
 //! Every operation is one IEEE operation per lane (no fused multiply-add), so a formula written
 //! with these in the scalar code's order gives the scalar code's bits in every lane. The methods
 //! are `#[inline(always)]` and only meaningful inside a function compiled with
 //! `#[target_feature(enable = "avx2")]`, where the intrinsics inline to single instructions;
-//! callers check the CPU first ([`super::lanes::available`]).
+//! callers check the CPU first (`forces::lanes::available`).
 
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Sub};
 
 /// Four f64 values, or four lane masks (all bits set = true).
 #[derive(Clone, Copy)]
-pub(super) struct F4(__m256d);
+pub(crate) struct F4(__m256d);
 
 impl F4 {
     /// The same value in every lane.
@@ -50,14 +50,13 @@ impl F4 {
         F4(_mm256_loadu_pd(p))
     }
 
-    /// Lanes 0..3 from three consecutive f64 at `p`, lane 3 zero (a masked load: nothing is
-    /// read beyond the three).
+    /// Lanes 0..4 into four consecutive f64 at `p`.
     ///
     /// # Safety
-    /// `p..p + 3` is readable.
+    /// `p..p + 4` is writable.
     #[inline(always)]
-    pub unsafe fn load3_ptr(p: *const f64) -> F4 {
-        F4(_mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1)))
+    pub unsafe fn store_ptr(self, p: *mut f64) {
+        _mm256_storeu_pd(p, self.0)
     }
 
     /// Lanes 0..4 into an array.
@@ -170,7 +169,7 @@ impl F4 {
 /// The 4 × 4 transpose: lane l of output c is lane c of input row l (rows of four consecutive
 /// values of four records become one register per field).
 #[inline(always)]
-pub(super) fn transpose(rows: [F4; 4]) -> [F4; 4] {
+pub(crate) fn transpose(rows: [F4; 4]) -> [F4; 4] {
     // SAFETY: AVX as above
     unsafe {
         let [r0, r1, r2, r3] = rows.map(|r| r.0);
@@ -219,7 +218,7 @@ impl Neg for F4 {
 /// A 3-vector of lanes (x, y, z), the lane form of `Vector3<f64>` with its operations in
 /// nalgebra's order (dot: `(x·x' + y·y') + z·z'`; cross: `(y z' − z y', z x' − x z', x y' − y x')`).
 #[derive(Clone, Copy)]
-pub(super) struct V4 {
+pub(crate) struct V4 {
     pub x: F4,
     pub y: F4,
     pub z: F4,
@@ -303,6 +302,45 @@ impl V4 {
             z: -self.z,
         }
     }
+    /// Four consecutive 3-vectors (12 f64 at `p`: x0 y0 z0 x1 …) in lanes: three loads and
+    /// six shuffles (no masked access).
+    ///
+    /// # Safety
+    /// `p..p + 12` is readable.
+    #[inline(always)]
+    pub unsafe fn load_aos(p: *const f64) -> V4 {
+        let (l0, l1, l2) = (
+            _mm256_loadu_pd(p),
+            _mm256_loadu_pd(p.add(4)),
+            _mm256_loadu_pd(p.add(8)),
+        );
+        // pairs P0..P5 = (x0 y0) (z0 x1) (y1 z1) (x2 y2) (z2 x3) (y3 z3)
+        let a = _mm256_permute2f128_pd::<0x30>(l0, l1); // P0 P3 = x0 y0 x2 y2
+        let b = _mm256_permute2f128_pd::<0x21>(l0, l2); // P1 P4 = z0 x1 z2 x3
+        let c = _mm256_permute2f128_pd::<0x30>(l1, l2); // P2 P5 = y1 z1 y3 z3
+        V4 {
+            x: F4(_mm256_shuffle_pd::<0b1010>(a, b)),
+            y: F4(_mm256_shuffle_pd::<0b0101>(a, c)),
+            z: F4(_mm256_shuffle_pd::<0b1010>(b, c)),
+        }
+    }
+
+    /// The lanes back into four consecutive 3-vectors at `p` (the inverse of
+    /// [`V4::load_aos`]: three stores).
+    ///
+    /// # Safety
+    /// `p..p + 12` is writable.
+    #[inline(always)]
+    pub unsafe fn store_aos(self, p: *mut f64) {
+        let (x, y, z) = (self.x.0, self.y.0, self.z.0);
+        let a = _mm256_shuffle_pd::<0b0000>(x, y); // x0 y0 x2 y2
+        let b = _mm256_shuffle_pd::<0b1010>(z, x); // z0 x1 z2 x3
+        let c = _mm256_shuffle_pd::<0b1111>(y, z); // y1 z1 y3 z3
+        _mm256_storeu_pd(p, _mm256_permute2f128_pd::<0x20>(a, b));
+        _mm256_storeu_pd(p.add(4), _mm256_permute2f128_pd::<0x30>(c, a));
+        _mm256_storeu_pd(p.add(8), _mm256_permute2f128_pd::<0x31>(b, c));
+    }
+
     /// Per lane: `a` where the mask `m` is set, else `b`.
     #[inline(always)]
     pub fn select(m: F4, a: V4, b: V4) -> V4 {
