@@ -347,6 +347,9 @@ pub struct ScalingRow {
     pub monomer_steps_per_s_2: f64,
     /// ns per contact-step on 1 thread.
     pub ns_per_contact_step_1: f64,
+    /// ns per contact-step on 1 thread with the monomers renumbered along a Morton curve
+    /// (`System::reorder_morton`), interleaved with the others.
+    pub ns_per_contact_step_morton: f64,
     /// 2-thread speed-up (rate_2 / rate_1, interleaved in one run).
     pub speedup_2: f64,
     /// Process CPU time of the 2-thread run over that of the 1-thread run, same steps (all
@@ -393,9 +396,14 @@ pub fn scaling(
     let mut out = vec![];
     for &n in sizes {
         let mut sims = vec![];
-        for parallel in [false, true] {
+        // 1 thread, 2 threads, 1 thread in Morton order
+        for (parallel, morton) in [(false, false), (true, false), (false, true)] {
+            let mut ball = elastic_ball(&model, ball_radius_for(n))?;
+            if morton {
+                ball.reorder_morton();
+            }
             sims.push(Simulation::new(
-                elastic_ball(&model, ball_radius_for(n))?,
+                ball,
                 RunOptions {
                     dt: 5e-11,
                     skin: None,
@@ -406,11 +414,11 @@ pub fn scaling(
         }
         let monomers = sims[0].system.particles.len();
         let steps = ((work / monomers as f64).round() as u64).max(5);
-        let mut best = [f64::INFINITY; 2];
-        let mut cpu = [0.0; 2];
+        let mut best = [f64::INFINITY; 3];
+        let mut cpu = [0.0; 3];
         for round in 0..=rounds {
             progress(&format!(
-                "scaling: N = {monomers}, round {}/{} ({steps} steps on 1 and 2 threads)",
+                "scaling: N = {monomers}, round {}/{} ({steps} steps on 1 and 2 threads, 1 in Morton order)",
                 round + 1,
                 rounds + 1
             ));
@@ -439,6 +447,8 @@ pub fn scaling(
             monomer_steps_per_s_1: rate(best[0]),
             monomer_steps_per_s_2: rate(best[1]),
             ns_per_contact_step_1: best[0] * 1e9 / (steps as f64 * contacts.max(1) as f64),
+            ns_per_contact_step_morton: best[2] * 1e9
+                / (steps as f64 * sims[2].last.active.max(1) as f64),
             speedup_2: best[0] / best[1],
             cpu_ratio_2: cpu[1] / cpu[0],
             memory: memory_report(&sims[0]),
@@ -450,11 +460,12 @@ pub fn scaling(
 /// Text table of the scaling rows.
 pub fn scaling_table(rows: &[ScalingRow]) -> String {
     let mut s = format!(
-        "{:>8} {:>9} {:>6} {:>12} {:>16} {:>16} {:>9} {:>10} {:>10}\n",
+        "{:>8} {:>9} {:>6} {:>12} {:>12} {:>16} {:>16} {:>9} {:>10} {:>10}\n",
         "monomers",
         "contacts",
         "steps",
         "ns/contact",
+        "(Morton)",
         "mon-steps/s (1)",
         "mon-steps/s (2)",
         "speed-up",
@@ -463,11 +474,12 @@ pub fn scaling_table(rows: &[ScalingRow]) -> String {
     );
     for r in rows {
         s.push_str(&format!(
-            "{:>8} {:>9} {:>6} {:>12.2} {:>16.3e} {:>16.3e} {:>9.2} {:>10.2} {:>10.1}\n",
+            "{:>8} {:>9} {:>6} {:>12.2} {:>12.2} {:>16.3e} {:>16.3e} {:>9.2} {:>10.2} {:>10.1}\n",
             r.monomers,
             r.contacts,
             r.steps,
             r.ns_per_contact_step_1,
+            r.ns_per_contact_step_morton,
             r.monomer_steps_per_s_1,
             r.monomer_steps_per_s_2,
             r.speedup_2,
@@ -475,7 +487,8 @@ pub fn scaling_table(rows: &[ScalingRow]) -> String {
             r.memory.total_per_monomer
         ));
     }
-    s.push_str("(full Wada model with damping, elastic hcp ball; (2) = parallel in a 2-thread pool, interleaved with (1); \
+    s.push_str("(full Wada model with damping, elastic hcp ball, lane kernels on where the CPU has AVX2; (Morton) = 1 thread with the \
+                monomers renumbered along a Morton curve; (2) = parallel in a 2-thread pool, interleaved with (1); \
                 CPU (2/1) = process CPU time of (2) over (1) for the same steps: the parallel path's extra work, so that \
                 on two free cores the speed-up is about 2 / CPU (2/1); B/monomer = all heap bytes / monomers)\n");
     s
