@@ -225,16 +225,6 @@ pub(crate) struct V4 {
 }
 
 impl V4 {
-    /// Lane l = `f(l)`.
-    #[inline(always)]
-    pub fn gather(f: impl Fn(usize) -> nalgebra::Vector3<f64>) -> V4 {
-        let w = [f(0), f(1), f(2), f(3)];
-        V4 {
-            x: F4::new(w[0].x, w[1].x, w[2].x, w[3].x),
-            y: F4::new(w[0].y, w[1].y, w[2].y, w[3].y),
-            z: F4::new(w[0].z, w[1].z, w[2].z, w[3].z),
-        }
-    }
     #[inline(always)]
     pub fn splat(x: f64) -> V4 {
         V4 {

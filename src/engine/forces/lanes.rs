@@ -406,6 +406,42 @@ impl EndpointLanes {
     }
 }
 
+/// The body → world rotation matrices of four particles (entry (r, c) at `[3c + r]`, nalgebra's
+/// column-major order), transposed from their records (f64 10–18) with the fields of
+/// [`EndpointLanes`].
+struct RotationLanes([F4; 9]);
+
+impl RotationLanes {
+    /// # Safety
+    /// Every `p` indexes `endpoints`.
+    #[inline(always)]
+    unsafe fn of(endpoints: &[Endpoint], p: &[usize; 4]) -> (EndpointLanes, RotationLanes) {
+        let e = EndpointLanes::of(endpoints, p);
+        // SAFETY (every closure): values 8..19 of a record are in it (152 bytes = 19 f64)
+        let base = p.map(|p| unsafe { endpoints.as_ptr().add(p) } as *const f64);
+        let c = transpose(base.map(|b| unsafe { F4::load_ptr(b.add(8)) })); // ωz r R00 R10
+        let d = transpose(base.map(|b| unsafe { F4::load_ptr(b.add(12)) })); // R20 R01 R11 R21
+        let f = transpose(base.map(|b| unsafe { F4::load_ptr(b.add(15)) })); // R21 R02 R12 R22
+        (
+            e,
+            RotationLanes([c[2], c[3], d[0], d[1], d[2], d[3], f[1], f[2], f[3]]),
+        )
+    }
+
+    /// `R p` in nalgebra's order for a matrix–vector product (column 0 times p.x, then each
+    /// further column times its component added): `(R_r0 p_x + R_r1 p_y) + R_r2 p_z` per row.
+    #[inline(always)]
+    fn times(&self, p: V4) -> V4 {
+        let m = &self.0;
+        let row = |r: usize| m[r] * p.x + m[3 + r] * p.y + m[6 + r] * p.z;
+        V4 {
+            x: row(0),
+            y: row(1),
+            z: row(2),
+        }
+    }
+}
+
 /// Four consecutive 3-vectors (a per-pair history of pairs k..k + 4) in lanes.
 ///
 /// # Safety
@@ -661,18 +697,14 @@ impl WadaLanes {
     ) -> WadaInputs {
         // SAFETY (every closure): as the caller's
         let solver = [0, 1, 2, 3].map(|l| unsafe { *v.solver.at(k + l) });
-        let e = |p: usize| unsafe { &*v.endpoints.as_ptr().add(p) };
-        let (ei, ej) = ([0, 1, 2, 3].map(|l| e(i[l])), [0, 1, 2, 3].map(|l| e(j[l])));
-        let (li, lj) = (
-            EndpointLanes::of(v.endpoints, i),
-            EndpointLanes::of(v.endpoints, j),
-        );
+        let (li, ri) = RotationLanes::of(v.endpoints, i);
+        let (lj, rj) = RotationLanes::of(v.endpoints, j);
         WadaInputs {
             dvec: li.position.sub(lj.position),
             rel_velocity: li.velocity.sub(lj.velocity),
             rel_omega: li.omega.sub(lj.omega),
-            n_i: V4::gather(|l| ei[l].rotation * unsafe { *v.pointer_i.at(k + l) }),
-            n_j: V4::gather(|l| ej[l].rotation * unsafe { *v.pointer_j.at(k + l) }),
+            n_i: ri.times(vectors_at(v.pointer_i.at(k))),
+            n_j: rj.times(vectors_at(v.pointer_j.at(k))),
             radius_i: li.radius,
             radius_j: lj.radius,
             u_prev: F4::gather(|l| solver[l][0]),
