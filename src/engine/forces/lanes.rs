@@ -451,6 +451,60 @@ unsafe fn vectors_at(p: *const Vector3<f64>) -> V4 {
     V4::load_aos(p as *const f64)
 }
 
+/// The force and torques of a block and the spring energies stored in its contacts: what every
+/// family commits after its own state.
+struct PairOut {
+    force: [[f64; 4]; 3],
+    torque_i: [[f64; 4]; 3],
+    torque_j: [[f64; 4]; 3],
+    spring: [f64; 4],
+}
+
+impl PairOut {
+    #[inline(always)]
+    fn of(force: V4, torque_i: V4, torque_j: V4, spring: F4) -> PairOut {
+        PairOut {
+            force: force.to_arrays(),
+            torque_i: torque_i.to_arrays(),
+            torque_j: torque_j.to_arrays(),
+            spring: spring.to_array(),
+        }
+    }
+
+    /// Commit lane `l` (pair `k` of particles i, j): the spring energy (booked kernels), its
+    /// sum (when stored), then the force and torques to the sink, as the scalar `pair`.
+    ///
+    /// # Safety
+    /// As [`super::pair`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    unsafe fn commit<N: NormalModel, D: DampingModel, Tw: TwistingModel, T: Tangential, S: Sink>(
+        &self,
+        v: &Views<'_, N, D, Tw>,
+        k: usize,
+        i: usize,
+        j: usize,
+        l: usize,
+        tot: &mut StepTotals,
+        sink: &mut S,
+    ) {
+        if T::BOOK {
+            *v.spring.at(k) = self.spring[l];
+            if T::STORE {
+                tot.stored_springs += self.spring[l];
+            }
+        }
+        sink.emit(
+            k,
+            i,
+            j,
+            vector_of(&self.force, l),
+            vector_of(&self.torque_i, l),
+            vector_of(&self.torque_j, l),
+        );
+    }
+}
+
 // ---- the block loop, shared by the families ----
 
 /// A family of contact models with a lane form.
@@ -675,11 +729,8 @@ struct WadaInputs {
 /// The results of a Wada block.
 struct WadaOutputs {
     normal: NormalOut,
-    force: [[f64; 4]; 3],
-    torque_i: [[f64; 4]; 3],
-    torque_j: [[f64; 4]; 3],
+    pair: PairOut,
     twist: [f64; 4],
-    spring: [f64; 4],
     quiet: u32,
 }
 
@@ -824,11 +875,8 @@ impl Family for WadaLanes {
         .bits();
         WadaOutputs {
             normal: NormalOut::of(&nl),
-            force: force.to_arrays(),
-            torque_i: torque_i.to_arrays(),
-            torque_j: torque_j.to_arrays(),
+            pair: PairOut::of(force, torque_i, torque_j, spring),
             twist: phi.to_array(),
-            spring: spring.to_array(),
             quiet,
         }
     }
@@ -851,19 +899,6 @@ impl Family for WadaLanes {
     ) {
         o.normal.commit::<N, D, Tw, T>(v, k, l, tot);
         *v.twist.at(k) = o.twist[l];
-        if T::BOOK {
-            *v.spring.at(k) = o.spring[l];
-            if T::STORE {
-                tot.stored_springs += o.spring[l];
-            }
-        }
-        sink.emit(
-            k,
-            i,
-            j,
-            vector_of(&o.force, l),
-            vector_of(&o.torque_i, l),
-            vector_of(&o.torque_j, l),
-        );
+        o.pair.commit::<N, D, Tw, T, S>(v, k, i, j, l, tot, sink);
     }
 }

@@ -17,7 +17,7 @@
 use super::super::{Sink, StepTotals, Tangential, Views};
 use super::{
     normal_block, vector_of, vectors_at, EndpointLanes, Family, NormalConsts, NormalOut,
-    NormalScalars,
+    NormalScalars, PairOut,
 };
 use crate::channel::Channel;
 use crate::contact::damping::DampingModel;
@@ -96,13 +96,10 @@ struct Inputs {
 /// The results of a block.
 pub(in crate::engine::forces) struct LammpsOutputs {
     normal: NormalOut,
-    force: [[f64; 4]; 3],
-    torque_i: [[f64; 4]; 3],
-    torque_j: [[f64; 4]; 3],
+    pair: PairOut,
     sliding: [[f64; 4]; 3],
     rolling: [[f64; 4]; 3],
     twist: [f64; 4],
-    stored: [f64; 4],
     sliding_loss: [f64; 4],
     rolling_loss: [f64; 4],
     twisting_loss: [f64; 4],
@@ -391,13 +388,10 @@ impl Family for LammpsLanes {
             .bits();
         LammpsOutputs {
             normal: NormalOut::of(&nl),
-            force: force.to_arrays(),
-            torque_i: torque_i.to_arrays(),
-            torque_j: torque_j.to_arrays(),
+            pair: PairOut::of(force, torque_i, torque_j, stored),
             sliding: sliding.xi.to_arrays(),
             rolling: rolling.xi.to_arrays(),
             twist: phin.to_array(),
-            stored: stored.to_array(),
             sliding_loss: sliding_loss.to_array(),
             rolling_loss: rolling_loss.to_array(),
             twisting_loss: twisting_loss.to_array(),
@@ -427,23 +421,12 @@ impl Family for LammpsLanes {
         *v.rolling.at(k) = vector_of(&o.rolling, l);
         *v.twist.at(k) = o.twist[l];
         if T::BOOK {
-            *v.spring.at(k) = o.stored[l];
-            if T::STORE {
-                tot.stored_springs += o.stored[l];
-            }
             let d = &mut tot.dissipated;
             d[Channel::Sliding] += o.sliding_loss[l];
             d[Channel::Rolling] += o.rolling_loss[l];
             d[Channel::Twisting] += o.twisting_loss[l];
             d[Channel::StiffnessChange] += o.stiffness_change[l];
         }
-        sink.emit(
-            k,
-            i,
-            j,
-            vector_of(&o.force, l),
-            vector_of(&o.torque_i, l),
-            vector_of(&o.torque_j, l),
-        );
+        o.pair.commit::<N, D, Tw, T, S>(v, k, i, j, l, tot, sink);
     }
 }
