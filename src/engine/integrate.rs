@@ -32,7 +32,15 @@ fn drift_one(
         *w += t * (0.5 * dt / inertia);
     }
     *x += *v * dt;
-    if orientations && (w.x != 0.0 || w.y != 0.0 || w.z != 0.0) {
+    if orientations {
+        turn(q, w, dt);
+    }
+}
+
+/// `q ← exp(ω dt) q`, normalised, where ω ≠ 0.
+#[inline(always)]
+fn turn(q: &mut UnitQuaternion<f64>, w: &Vector3<f64>, dt: f64) {
+    if w.x != 0.0 || w.y != 0.0 || w.z != 0.0 {
         let rot = rotation_from_scaled_axis(*w * dt);
         *q = UnitQuaternion::new_normalize((rot * *q).into_inner());
     }
@@ -126,9 +134,52 @@ fn first_half_range(
         };
     }
     let _ = lanes;
-    let mut max_d2 = 0.0f64;
-    let mut bad = 0.0;
-    for l in 0..xs.len() {
+    let (mut max_d2, mut bad) = (0.0f64, 0.0);
+    first_half_particles(
+        0..xs.len(),
+        xs,
+        vs,
+        ws,
+        qs,
+        p_force,
+        p_torque,
+        mass,
+        inertia,
+        prescribed,
+        reference,
+        dt,
+        orientations,
+        &mut max_d2,
+        &mut bad,
+    );
+    HalfStepCheck {
+        max_displacement2: max_d2,
+        finite: bad == 0.0,
+    }
+}
+
+/// [`drift_one`] for the particles `range` of the slices, raising `max_d2` to their largest
+/// squared displacement from `reference` and adding NaN to `bad` for a non-finite position.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn first_half_particles(
+    range: std::ops::Range<usize>,
+    xs: &mut [Vector3<f64>],
+    vs: &mut [Vector3<f64>],
+    ws: &mut [Vector3<f64>],
+    qs: &mut [UnitQuaternion<f64>],
+    p_force: &[Vector3<f64>],
+    p_torque: &[Vector3<f64>],
+    mass: &[f64],
+    inertia: &[f64],
+    prescribed: &[bool],
+    reference: Option<&[Vector3<f64>]>,
+    dt: f64,
+    orientations: bool,
+    max_d2: &mut f64,
+    bad: &mut f64,
+) {
+    for l in range {
         drift_one(
             &mut xs[l],
             &mut vs[l],
@@ -142,17 +193,13 @@ fn first_half_range(
             dt,
             orientations,
         );
-        bad += nonfinite(&xs[l]);
+        *bad += nonfinite(&xs[l]);
         if let Some(r) = reference {
             let d2 = (xs[l] - r[l]).norm_squared();
-            if d2 > max_d2 {
-                max_d2 = d2;
+            if d2 > *max_d2 {
+                *max_d2 = d2;
             }
         }
-    }
-    HalfStepCheck {
-        max_displacement2: max_d2,
-        finite: bad == 0.0,
     }
 }
 

@@ -1,11 +1,11 @@
 //! The first half-step (kick, drift, orientation update) of four consecutive particles at a
 //! time in AVX2 lanes (`engine::f64x4`), with the scalar code's bits: every lane does the
-//! operations of [`super::drift_one`] in its order (the quaternion product and norm in
+//! operations of `super::drift_one` in its order (the quaternion product and norm in
 //! nalgebra's order, the small-angle polynomials of [`super::rotation_from_scaled_axis`]). A
 //! block with a prescribed particle, or whose rotation angle needs the sin/cos branch, runs
-//! [`super::drift_one`] per particle. SI units.
+//! `super::drift_one` per particle. SI units.
 
-use super::{drift_one, rotation_from_scaled_axis, HalfStepCheck};
+use super::{first_half_particles, turn, HalfStepCheck};
 use crate::engine::f64x4::{transpose, F4, V4};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -89,11 +89,7 @@ pub(super) unsafe fn first_half_range(
                 if turning.and_not(x2.lt(s(1e-4))).bits() != 0 {
                     // a large angle (sin/cos): these four per particle
                     for m in l..l + 4 {
-                        let w = ws[m];
-                        if w.x != 0.0 || w.y != 0.0 || w.z != 0.0 {
-                            let rot = rotation_from_scaled_axis(w * dt);
-                            qs[m] = UnitQuaternion::new_normalize((rot * qs[m]).into_inner());
-                        }
+                        turn(&mut qs[m], &ws[m], dt);
                     }
                 } else if turning.bits() != 0 {
                     let one = s(1.0);
@@ -134,29 +130,23 @@ pub(super) unsafe fn first_half_range(
             }
         }
         if per_particle {
-            let end = (l + 4).min(n);
-            for m in l..end {
-                drift_one(
-                    &mut xs[m],
-                    &mut vs[m],
-                    &mut ws[m],
-                    &mut qs[m],
-                    &p_force[m],
-                    &p_torque[m],
-                    mass[m],
-                    inertia[m],
-                    prescribed[m],
-                    dt,
-                    orientations,
-                );
-                bad += super::nonfinite(&xs[m]);
-                if let Some(r) = reference {
-                    let d2 = (xs[m] - r[m]).norm_squared();
-                    if d2 > max_d2 {
-                        max_d2 = d2;
-                    }
-                }
-            }
+            first_half_particles(
+                l..(l + 4).min(n),
+                xs,
+                vs,
+                ws,
+                qs,
+                p_force,
+                p_torque,
+                mass,
+                inertia,
+                prescribed,
+                reference,
+                dt,
+                orientations,
+                &mut max_d2,
+                &mut bad,
+            );
         }
         l += 4;
     }
